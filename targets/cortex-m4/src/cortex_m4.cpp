@@ -479,7 +479,10 @@ CortexM4Build build_cortex_m4(const std::string& firmware_dir, const std::string
   std::vector<std::string> configure = {
       "cmake", "-S", folder.string(), "-B", build.build_dir,
       "-DCMAKE_TOOLCHAIN_FILE=" + (board / "arm-none-eabi.cmake").string(),
-      "-DMBGEN_BOARD=cortex-m4", "-DCMAKE_BUILD_TYPE=MinSizeRel"};
+      "-DMBGEN_BOARD=cortex-m4", "-DCMAKE_BUILD_TYPE=MinSizeRel",
+      // The stack analysis reads the compiler's .ci side outputs, which a compiler cache
+      // (CMAKE_<LANG>_COMPILER_LAUNCHER from the environment) does not restore on a hit.
+      "-DCMAKE_C_COMPILER_LAUNCHER=", "-DCMAKE_CXX_COMPILER_LAUNCHER="};
   if (!options.replay_input_dir.empty()) {
     configure.push_back("-DMBGEN_REPLAY_INPUT_DIR=" +
                         fs::absolute(options.replay_input_dir).string());
