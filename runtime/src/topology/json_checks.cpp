@@ -369,4 +369,13 @@ void read_joint_fields(const Json& value, const std::string& path, JointFields& 
                                     revolute ? "N m" : "N", diag);
 }
 
+void check_model_size(const Json& doc, const char* key, std::size_t limit,
+                      const std::string& label) {
+  if (!doc.is_object()) return;
+  const auto it = doc.find(key);
+  if (it == doc.end() || !it->is_array() || it->size() <= limit) return;
+  throw InputError({fmt::format("{}: {}: {} entries, more than the limit of {}", label, key,
+                                it->size(), limit)});
+}
+
 }  // namespace mbgen::json_checks

@@ -122,4 +122,10 @@ std::string stem_of(const std::string& label);
 void read_name_and_gravity(const Json& doc, const std::string& label, ResolvedModel& model,
                            Diagnostics& diag);
 
+/// Refuses a document whose `key` array ("modules" of a topology, "joints" of a resolved model)
+/// has more than `limit` entries, before anything is resolved: the readers' work grows faster
+/// than linearly with the size, and no organism comes near the limit (docs/topology.md, Limits).
+void check_model_size(const Json& doc, const char* key, std::size_t limit,
+                      const std::string& label);
+
 }  // namespace mbgen::json_checks

@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include <map>
+
 namespace mbgen {
 
 const char* to_string(JointType type) {
@@ -113,6 +115,22 @@ void read_joint(const Json& value, std::size_t i, ResolvedModel& model, Diagnost
   model.joints.push_back(joint);
 }
 
+// Joint names identify joints in messages, the CSV and emitted code: none empty, none twice
+// (topologies refuse the same of their module ids).
+void check_joint_names(const ResolvedModel& model, Diagnostics& diag) {
+  std::map<std::string, std::size_t> first;
+  for (std::size_t i = 0; i < model.joints.size(); ++i) {
+    const std::string& name = model.joints[i].name;
+    const std::string path = key_path(index_path("joints", i), "name");
+    if (name.empty()) {
+      diag.error(path, "must not be empty");
+    } else if (!first.emplace(name, i).second) {
+      diag.error(path, "duplicate joint name " + quote(name) + " (joints[" +
+                           std::to_string(first[name]) + "] has it); joint names are unique");
+    }
+  }
+}
+
 ResolvedModel read_resolved(const Json& doc, const std::string& label) {
   Diagnostics diag(label);
   if (!doc.is_object()) {
@@ -145,6 +163,7 @@ ResolvedModel read_resolved(const Json& doc, const std::string& label) {
   } else {
     const Json& joints = doc["joints"];
     for (std::size_t i = 0; i < joints.size(); ++i) read_joint(joints[i], i, model, diag);
+    check_joint_names(model, diag);
   }
   diag.throw_if_any();
   return model;
@@ -161,6 +180,7 @@ JsonT vector_json(const Eigen::Vector3d& v) {
 }  // namespace
 
 ResolvedModel parse_resolved_model(const nlohmann::json& doc, const std::string& label) {
+  check_model_size(doc, "joints", kMaxJoints, label);
   try {
     return read_resolved(doc, label);
   } catch (const InputError&) {

@@ -877,6 +877,7 @@ ResolvedModel resolve(const Json& doc, const std::string& label) {
 }  // namespace
 
 ResolvedModel resolve_topology(const nlohmann::json& doc, const std::string& label) {
+  check_model_size(doc, "modules", kMaxModules, label);
   try {
     return resolve(doc, label);
   } catch (const InputError&) {

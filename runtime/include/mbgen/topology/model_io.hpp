@@ -24,9 +24,21 @@ class InputError : public std::runtime_error {
   std::vector<std::string> messages_;
 };
 
+/// The bounds of what the readers accept (docs/topology.md, "Limits"): a model file is a
+/// regular file of at most kMaxModelFileBytes, without NUL bytes, nested at most kMaxJsonDepth
+/// deep. Anything beyond is refused with a message before parsing, in bounded time and memory.
+constexpr long long kMaxModelFileBytes = 16LL * 1024 * 1024;
+constexpr int kMaxJsonDepth = 64;
+/// The largest organism a topology file may describe, and the most joints of a resolved model.
+constexpr std::size_t kMaxModules = 1024;
+constexpr std::size_t kMaxJoints = 1024;
+
 /// Reads a topology file or a resolved-model file (recognised by its top-level `joints` array).
 /// `path` is used for reading and, as given, in messages. Throws InputError.
 ResolvedModel load_model_file(const std::string& path);
+
+/// The text of a model file, within the bounds above. Throws InputError.
+std::string read_model_file(const std::string& path);
 
 /// Same, from text already in memory; `label` names the source in messages.
 ResolvedModel load_model_text(const std::string& text, const std::string& label);
