@@ -144,6 +144,12 @@ std::optional<double> read_number(const Json& value, const std::string& path,
     diag.error(path, "not a finite number (" + show(x) + ")");
     return std::nullopt;
   }
+  if (std::abs(x) > kMaxMagnitude) {
+    diag.error(path, fmt::format("{} is beyond the largest magnitude a model file may hold, "
+                                 "{:g} (SI units; products of such numbers must stay finite)",
+                                 show(x), kMaxMagnitude));
+    return std::nullopt;
+  }
   return x;
 }
 

@@ -32,6 +32,11 @@ constexpr int kMaxJsonDepth = 64;
 /// The largest organism a topology file may describe, and the most joints of a resolved model.
 constexpr std::size_t kMaxModules = 1024;
 constexpr std::size_t kMaxJoints = 1024;
+/// The largest magnitude of any number in a model file (SI units: 1000 km, 10^6 kg, 10^6 N m):
+/// far beyond any module, and small enough that every product the dynamics form of such
+/// numbers (m r^2 summed over kMaxJoints bodies) stays finite, so that a file `check` accepts
+/// is one every command can evaluate.
+constexpr double kMaxMagnitude = 1e6;
 
 /// Reads a topology file or a resolved-model file (recognised by its top-level `joints` array).
 /// `path` is used for reading and, as given, in messages. Throws InputError.
@@ -42,6 +47,10 @@ std::string read_model_file(const std::string& path);
 
 /// Same, from text already in memory; `label` names the source in messages.
 ResolvedModel load_model_text(const std::string& text, const std::string& label);
+
+/// Parses model-file text as JSON within the bounds above (no NUL, depth, size; duplicate keys
+/// and numbers beyond a double refused with their JSON path). Throws InputError.
+nlohmann::json parse_model_json(const std::string& text, const std::string& label);
 
 /// Resolves a parsed topology document (docs/topology.md).
 ResolvedModel resolve_topology(const nlohmann::json& doc, const std::string& label);
