@@ -3,6 +3,8 @@
 
 #include "mbgen/simulation/trajectory.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 
 namespace mbgen::sim {
@@ -59,6 +61,38 @@ control::StrategyKind strategy_kind(Controller controller) {
 
 namespace detail {
 
+namespace {
+
+// Duration, plant step and sample time: positive, commensurate, and within the work and memory
+// limits of scenario.hpp, checked in floating point before anything is rounded to a count.
+void check_time_steps(const Scenario& scenario, int n, Setup& s) {
+  if (!(scenario.duration > 0.0) || !std::isfinite(scenario.duration))
+    throw ScenarioError("the duration must be a positive number of seconds");
+  if (!(scenario.dt > 0.0) || !std::isfinite(scenario.dt) || !(scenario.control_dt > 0.0) ||
+      !std::isfinite(scenario.control_dt))
+    throw ScenarioError("the time steps must be positive numbers of seconds");
+  const double samples = scenario.duration / scenario.control_dt;
+  const double substeps = scenario.control_dt / scenario.dt;
+  if (samples < 0.5)
+    throw ScenarioError(fmt::format("the duration {} s is shorter than one controller sample "
+                                    "({} s)", scenario.duration, scenario.control_dt));
+  if (samples * substeps > kMaxPlantSteps)
+    throw ScenarioError(fmt::format(
+        "the run needs {:.3g} plant steps (duration / dt), more than the limit of {:.0e}: "
+        "lengthen dt or shorten the duration", samples * substeps, kMaxPlantSteps));
+  if ((samples + 1) * n > kMaxRecordedValues)
+    throw ScenarioError(fmt::format(
+        "the run records {:.3g} samples of {} joints, more than the limit of {:.0e} values: "
+        "lengthen the controller sample time or shorten the duration", samples + 1, n,
+        kMaxRecordedValues));
+  s.substeps = std::lround(substeps);
+  if (s.substeps < 1 || std::abs(substeps - static_cast<double>(s.substeps)) > 1e-9 * substeps)
+    throw ScenarioError("the control sample time must be an integer multiple of the plant step");
+  s.samples = std::lround(samples);
+}
+
+}  // namespace
+
 Setup prepare(const ResolvedModel& model, const Scenario& scenario) {
   Setup s;
   s.n = model.dof();
@@ -69,17 +103,7 @@ Setup prepare(const ResolvedModel& model, const Scenario& scenario) {
                         " joints; the model has " + std::to_string(n));
   if (!scenario.trajectory) throw ScenarioError("no trajectory");
   if (scenario.trajectory->dof() != n) throw ScenarioError("the trajectory has the wrong size");
-  if (!(scenario.duration > 0.0) || !std::isfinite(scenario.duration))
-    throw ScenarioError("the duration must be positive");
-  if (!(scenario.dt > 0.0) || !(scenario.control_dt > 0.0))
-    throw ScenarioError("the time steps must be positive");
-  const double ratio = scenario.control_dt / scenario.dt;
-  s.substeps = std::lround(ratio);
-  if (s.substeps < 1 || std::abs(ratio - static_cast<double>(s.substeps)) > 1e-9 * ratio)
-    throw ScenarioError("the control sample time must be an integer multiple of the plant step");
-  s.samples = std::lround(scenario.duration / scenario.control_dt);
-  if (s.samples < 1) throw ScenarioError("the duration is shorter than one sample");
-  if (s.samples > 50'000'000L / n) throw ScenarioError("too many samples");
+  check_time_steps(scenario, n, s);
   if (!(scenario.noise_variance >= 0.0) || !std::isfinite(scenario.noise_variance))
     throw ScenarioError("the noise variance must be a non-negative number");
   for (const Disturbance& d : scenario.disturbances) {
@@ -88,6 +112,9 @@ Setup prepare(const ResolvedModel& model, const Scenario& scenario) {
                           std::to_string(n - 1));
     if (!std::isfinite(d.t) || !std::isfinite(d.delta))
       throw ScenarioError("a disturbance has a non-finite time or size");
+    if (d.t > scenario.duration)
+      throw ScenarioError(fmt::format("the disturbance at t = {} s comes after the end of the run "
+                                      "(duration {} s)", d.t, scenario.duration));
   }
   const double inf = HUGE_VAL;
   s.lower = Eigen::VectorXd::Constant(n, -inf);

@@ -19,6 +19,11 @@ namespace mbgen::sim {
 
 /// The controller's capacity in the simulator (degrees of freedom).
 constexpr int kMaxDof = 32;
+/// The most plant steps one run may take (duration / dt: 2e7 is 20 000 s at 1 ms, about a
+/// minute of work for a 12-joint organism) and the most values it records per CSV column block
+/// (samples x joints; the result holds eight such matrices): work and memory stay bounded.
+constexpr double kMaxPlantSteps = 2e7;
+constexpr double kMaxRecordedValues = 4e6;
 
 enum class Controller { OpenLoop, Pd, PdGravity, AugmentedPd, Pid, ComputedTorque, Local };
 enum class Estimator { None, Ekf };
