@@ -45,6 +45,8 @@ RunResult run_program(const std::vector<std::string>& args, const RunOptions& op
   r.code = run.exit_code;
   r.out = run.out;
   r.err = run.err;
+  r.max_rss_kb = run.max_rss_kb;
+  r.cpu_seconds = run.cpu_seconds;
   return r;
 }
 

@@ -13,6 +13,8 @@ namespace mbgen::testing {
 struct RunResult {
   int code = -1;        // exit code; 128 + signal number if the process was killed
   std::string out, err;
+  long max_rss_kb = 0;        // peak resident memory
+  double cpu_seconds = 0.0;   // user + system time
 };
 
 struct RunOptions {

@@ -14,6 +14,8 @@ struct ToolRun {
   int exit_code = -1;       // 128 + signal number if it was killed
   bool timed_out = false;
   std::string out, err;
+  long max_rss_kb = 0;        // the program's peak resident memory (getrusage)
+  double cpu_seconds = 0.0;   // its user + system time
 };
 
 /// Changes to the environment the program sees (the rest is inherited).
