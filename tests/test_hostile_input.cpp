@@ -1,0 +1,182 @@
+// Hostile input (docs/topology.md "Limits", docs/cli.md "Refusals"): every class of bad input is
+// refused with a message naming the file and where in it, exit code 2, in bounded time and
+// memory, and nothing of it reaches emitted code or is left half written.
+#include "mbgen/dynamics/numeric_model.hpp"
+#include "mbgen/topology/model_io.hpp"
+#include "support/model_contract.hpp"
+#include "support/process.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+using mbgen::InputError;
+using mbgen::testing::RunResult;
+using mbgen::testing::TempDir;
+using mbgen::testing::describe;
+using mbgen::testing::run_program;
+using mbgen::testing::write_text;
+using nlohmann::json;
+
+const std::string kPendulum = std::string(MBGEN_SOURCE_DIR) + "/examples/topologies/pendulum2.json";
+
+/// The messages of the InputError that loading `text` throws ("" if it loads).
+std::string refusal(const std::string& text, const std::string& label = "t.json") {
+  try {
+    mbgen::load_model_text(text, label);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+json snake(int n) {
+  json doc = {{"name", "snake"}, {"base", {{"module", "m0"}}}, {"modules", json::array()}};
+  for (int i = 0; i < n; ++i) {
+    json m = {{"id", "m" + std::to_string(i)}, {"type", "backbone"}};
+    if (i > 0) {
+      m["parent"] = "m" + std::to_string(i - 1);
+      m["parent_dock"] = "front";
+    }
+    doc["modules"].push_back(m);
+  }
+  return doc;
+}
+
+// `mbgen check` on a file: exit 2, one line on stderr that starts with the path, nothing on
+// stdout.
+void expect_check_refuses(const fs::path& file, const std::string& words) {
+  const RunResult r = run_program({MBGEN_EXE, "check", file.string()});
+  EXPECT_EQ(r.code, 2) << describe(r);
+  EXPECT_TRUE(r.out.empty()) << describe(r);
+  EXPECT_EQ(r.err.rfind(file.string() + ": ", 0), 0u) << describe(r);
+  EXPECT_NE(r.err.find(words), std::string::npos) << describe(r);
+}
+
+// ---- Bounded readers. ------------------------------------------------------------------------
+
+TEST(BoundedReader, DeepNestingIsRefusedBeforeParsingInBoundedTimeAndMemory) {
+  TempDir dir("deep");
+  const fs::path file = dir / "deep.json";
+  write_text(file, std::string(100000, '['));
+  const RunResult r = run_program({MBGEN_EXE, "check", file.string()});
+  EXPECT_EQ(r.code, 2) << describe(r);
+  EXPECT_NE(r.err.find("line 1, column 65: nested deeper than 64 levels"), std::string::npos)
+      << describe(r);
+  EXPECT_LT(r.max_rss_kb, 100 * 1024) << "peak memory " << r.max_rss_kb << " KB";
+  EXPECT_LT(r.cpu_seconds, 1.0);
+}
+
+TEST(BoundedReader, NestingAtTheLimitIsStillJustJson) {
+  // 64 levels are read (and refused for what they are, not for their depth).
+  const std::string text = std::string(64, '[') + std::string(64, ']');
+  EXPECT_NE(refusal(text).find("expected a JSON object at the top level"), std::string::npos);
+  EXPECT_NE(refusal("[" + text + "]").find("nested deeper than 64"), std::string::npos);
+}
+
+TEST(BoundedReader, BracketsInsideStringsDoNotCount) {
+  json doc = snake(2);
+  doc["name"] = std::string(200, '[') + "\"\\" + std::string(200, '{');
+  EXPECT_EQ(refusal(doc.dump()), "");
+}
+
+TEST(BoundedReader, ANulByteIsRefusedWithItsPosition) {
+  const std::string text = snake(2).dump() + std::string(1, '\0') + "{\"garbage\": 1}";
+  EXPECT_NE(refusal(text).find("t.json: line 1, column " + std::to_string(snake(2).dump().size() + 1) +
+                               ": a NUL byte"),
+            std::string::npos)
+      << refusal(text);
+}
+
+TEST(BoundedReader, OnlyRegularFilesAreRead) {
+  expect_check_refuses("/dev/zero", "not a regular file");
+}
+
+TEST(BoundedReader, AFileBeyondTheSizeLimitIsRefusedUnread) {
+  TempDir dir("big");
+  const fs::path file = dir / "big.json";
+  write_text(file, "{");
+  fs::resize_file(file, static_cast<std::uintmax_t>(mbgen::kMaxModelFileBytes) + 1);
+  expect_check_refuses(file, "more than the limit of 16777216 bytes");
+}
+
+TEST(BoundedReader, TooManyModulesOrJointsAreRefusedAtTheirArray) {
+  EXPECT_NE(refusal(snake(1025).dump()).find("t.json: modules: 1025 entries, more than the limit "
+                                             "of 1024"),
+            std::string::npos);
+  EXPECT_EQ(refusal(snake(40).dump()), "");
+  json resolved = {{"joints", json::array()}};
+  for (int i = 0; i < 1025; ++i) resolved["joints"].push_back(json::object());
+  EXPECT_NE(refusal(resolved.dump()).find("t.json: joints: 1025 entries"), std::string::npos);
+}
+
+// ---- Overflow: a file that check accepts is one every command can use. ----------------------
+
+TEST(Overflow, HugeVectorsAreRefusedAtTheirPath) {
+  json doc = snake(2);
+  doc["module_types"]["big"] = {{"base", "backbone"}};
+  for (const char* path : {"/base/position", "/base/rpy"}) {
+    json d = doc;
+    d[json::json_pointer(path)] = {1e200, 1e200, 1e200};
+    EXPECT_NE(refusal(d.dump()).find("is beyond the largest magnitude a model file may hold"),
+              std::string::npos)
+        << path << ": " << refusal(d.dump());
+  }
+}
+
+TEST(Overflow, HugeMassAxisNormalAndInertiaAreRefusedByCheck) {
+  TempDir dir("overflow");
+  const std::vector<std::pair<std::string, json>> cases = {
+      {"axis", {{"joint", {{"axis", {1e200, 1e200, 1e200}}}}}},
+      {"normal", {{"docks", {{"front", {{"normal", {1e200, 0, 0}}}}}}}},
+      {"mass", {{"mass", 1e308}}},
+      {"inertia", {{"inertia", {{"box", {1e200, 1, 1}}}}}},
+  };
+  for (const auto& [name, patch] : cases) {
+    json doc = snake(3);
+    doc["module_types"] = {{"backbone", patch}};
+    const fs::path file = dir / (name + ".json");
+    write_text(file, doc.dump());
+    expect_check_refuses(file, "module_types.backbone.");
+  }
+}
+
+TEST(Overflow, LargestAcceptedNumbersStillGiveFiniteDynamics) {
+  // Every number at the magnitude limit: the model must evaluate to finite numbers.
+  json doc = snake(3);
+  doc["module_types"] = {{"backbone", {{"mass", 1e6}, {"inertia", {{"box", {1e6, 1e6, 1e6}}}}}}};
+  doc["base"]["position"] = {1e6, -1e6, 1e6};
+  const mbgen::ResolvedModel model = mbgen::load_model_text(doc.dump(), "t.json");
+  const mbgen::NumericModel numeric(model);
+  std::vector<double> q(3, 0.3), qd(3, 1e3), M(9), b(3);
+  numeric.mass_matrix(q.data(), M.data());
+  numeric.bias(q.data(), qd.data(), b.data());
+  for (double v : M) EXPECT_TRUE(std::isfinite(v));
+  for (double v : b) EXPECT_TRUE(std::isfinite(v));
+}
+
+// ---- What the fuzzers found stays found. -------------------------------------------------------
+
+TEST(HostileInput, FuzzRegressionsAreRefusedOrUsable) {
+  const fs::path dir = fs::path(MBGEN_TEST_DATA) / "fuzz";
+  int files = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+    if (!entry.is_regular_file()) continue;
+    const std::string text = mbgen::testing::read_text(entry.path());
+    EXPECT_EQ(mbgen::testing::reader_contract_problem(text, mbgen::resolve_topology), "")
+        << entry.path();
+    EXPECT_EQ(mbgen::testing::reader_contract_problem(text, mbgen::parse_resolved_model), "")
+        << entry.path();
+    ++files;
+  }
+  EXPECT_GE(files, 3);   // the seed corpora at least
+}
+
+}  // namespace
