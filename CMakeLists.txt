@@ -25,6 +25,20 @@ target_compile_options(mbgen_warnings INTERFACE -Wall -Wextra)
 
 include(cmake/EmbedFiles.cmake)
 
+# Fuzzing (docs/fuzzing.md): clang, the runtime and the fuzz targets only, all instrumented.
+option(MBGEN_FUZZ "Build only the runtime and the libFuzzer targets (needs clang)" OFF)
+if(MBGEN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "MBGEN_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(runtime)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 # The stages, in the order data flows through them (docs/architecture.md): topology -> resolved
 # model -> numeric runtime | symbolic generator -> emitted code -> firmware folder -> targets;
 # the profiler and the command line on top.

@@ -12,6 +12,7 @@ packages=(
   libmujoco-dev libdart-dev libdart-utils-urdf-dev liburdfdom-tools
   gnuplot-nox
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
+  clang libclang-rt-14-dev
 )
 
 missing=()

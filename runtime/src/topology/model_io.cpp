@@ -142,7 +142,11 @@ void check_text_bounds(const std::string& text, const std::string& label) {
   }
 }
 
-Json parse_json(const std::string& text, const std::string& label) {
+}  // namespace
+
+Json parse_model_json(const std::string& text, const std::string& label) {
+  if (static_cast<long long>(text.size()) > kMaxModelFileBytes)
+    throw InputError({file_size_message(label, static_cast<long long>(text.size()))});
   check_text_bounds(text, label);
   PathTracker tracker;
   Json doc;
@@ -169,15 +173,11 @@ Json parse_json(const std::string& text, const std::string& label) {
   return doc;
 }
 
-}  // namespace
-
 InputError::InputError(std::vector<std::string> messages)
     : std::runtime_error(joined(messages)), messages_(std::move(messages)) {}
 
 ResolvedModel load_model_text(const std::string& text, const std::string& label) {
-  if (static_cast<long long>(text.size()) > kMaxModelFileBytes)
-    throw InputError({file_size_message(label, static_cast<long long>(text.size()))});
-  const Json doc = parse_json(text, label);
+  const Json doc = parse_model_json(text, label);
   // A resolved model is recognised by its top-level "joints"; anything else is a topology.
   if (doc.is_object() && doc.find("joints") != doc.end()) return parse_resolved_model(doc, label);
   return resolve_topology(doc, label);

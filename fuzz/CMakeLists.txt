@@ -1,0 +1,21 @@
+# libFuzzer targets (clang's -fsanitize=fuzzer) under ASan and UBSan: the topology reader, the
+# resolved-model reader and the command line's value parsers. Configured by the top-level
+# MBGEN_FUZZ option, which builds only the runtime and these; scripts/fuzz.sh runs them
+# (docs/fuzzing.md).
+set(MBGEN_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
+
+function(mbgen_fuzz_target name)
+  add_executable(${name} ${ARGN})
+  target_compile_options(${name} PRIVATE ${MBGEN_FUZZ_FLAGS})
+  target_link_options(${name} PRIVATE ${MBGEN_FUZZ_FLAGS})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(${name} PRIVATE mbgen_runtime mbgen_warnings)
+endfunction()
+
+mbgen_fuzz_target(fuzz_topology fuzz_topology.cpp)
+mbgen_fuzz_target(fuzz_resolved_model fuzz_resolved_model.cpp)
+# The value parsers live in the tool's own sources; they are compiled in here.
+mbgen_fuzz_target(fuzz_cli_values fuzz_cli_values.cpp ${PROJECT_SOURCE_DIR}/cli/cli_common.cpp
+                  ${PROJECT_SOURCE_DIR}/cli/scenario_options.cpp)
+target_include_directories(fuzz_cli_values PRIVATE ${PROJECT_SOURCE_DIR}/cli)
+target_link_libraries(fuzz_cli_values PRIVATE CLI11::CLI11 fmt::fmt)
