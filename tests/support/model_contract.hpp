@@ -8,6 +8,8 @@
 #include "mbgen/dynamics/numeric_model.hpp"
 #include "mbgen/topology/model_io.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <string>
 #include <vector>
