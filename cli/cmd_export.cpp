@@ -4,6 +4,7 @@
 
 #include "mbgen/export/mjcf.hpp"
 #include "mbgen/export/urdf.hpp"
+#include "mbgen/support/output_files.hpp"
 #include "mbgen/topology/model_io.hpp"
 
 #include <fmt/format.h>

@@ -4,6 +4,7 @@
 
 #include "mbgen/generator/emit.hpp"
 
+#include "mbgen/support/output_files.hpp"
 #include "mbgen/topology/model_io.hpp"
 
 #include <fmt/format.h>
@@ -68,10 +69,11 @@ int run_generate(GenerateSettings settings) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (shown && interactive) std::cerr << '\n';
 
-  // Everything is in memory before the first byte is written.
-  fs::create_directories(settings.output_dir);
+  // Everything is in memory before the first byte is written, and written all or nothing.
+  OutputTransaction output;
   for (const generator::GeneratedFile& file : code.files)
-    write_file_atomically((fs::path(settings.output_dir) / file.name).string(), file.text);
+    output.stage_text((fs::path(settings.output_dir) / file.name).string(), file.text);
+  output.commit();
 
   if (settings.stats) {
     std::cout << fmt::format("{}: {} degrees of freedom, target {}, scalar {}, generated in {:.3f} s\n\n",

@@ -8,6 +8,7 @@
 #include "support/examples.hpp"
 #include "support/process.hpp"
 #include "support/random_models.hpp"
+#include "support/renamed.hpp"
 
 #include <gtest/gtest.h>
 
@@ -33,11 +34,17 @@ const char* kHostileTopology = R"({
   "modules": [
     { "id": "m\"0", "type": "backbone" },
     { "id": "<m1>&amp;", "type": "backbone", "parent": "m\"0", "parent_dock": "front" },
-    { "id": "m\t2", "type": "scout", "parent": "<m1>&amp;", "parent_dock": "front" },
-    { "id": "m_2", "type": "scout", "parent": "m\t2", "parent_dock": "front" },
+    { "id": "m~2", "type": "scout", "parent": "<m1>&amp;", "parent_dock": "front" },
+    { "id": "m_2", "type": "scout", "parent": "m~2", "parent_dock": "front" },
     { "id": "-->", "type": "backbone", "parent": "m_2", "parent_dock": "left", "locked": true }
   ]
 })";
+
+// The readers refuse the control character; a model built in code may still carry it.
+ResolvedModel hostile_model() {
+  return testing::with_module_renamed(load_model_text(kHostileTopology, "hostile.json"), "m~2",
+                                      "m\t2");
+}
 
 bool check_urdf(const std::string& text, const std::string& label) {
   const testing::TempDir dir("urdf");
@@ -57,7 +64,7 @@ std::vector<testing::NamedModel> every_model() {
     o.massless_bodies = seed % 2 == 0;
     models.push_back({"random tree " + std::to_string(seed), testing::random_tree(seed, o)});
   }
-  models.push_back({"hostile names", load_model_text(kHostileTopology, "hostile.json")});
+  models.push_back({"hostile names", hostile_model()});
   return models;
 }
 
@@ -80,15 +87,15 @@ TEST(ExportTest, TextIsDeterministic) {
     EXPECT_EQ(exporter::mjcf_text(model, o), exporter::mjcf_text(model, o)) << label;
     EXPECT_EQ(exporter::urdf_text(model), exporter::urdf_text(model)) << label;
     // A model read back from its own resolved-model text exports the same joints and bodies.
-    const ResolvedModel again = load_model_text(to_json_text(model), label);
     if (model.modules.empty()) {
+      const ResolvedModel again = load_model_text(to_json_text(model), label);
       EXPECT_EQ(exporter::mjcf_text(again), exporter::mjcf_text(model)) << label;
     }
   }
 }
 
 TEST(ExportTest, NamesFromTheInputAreEscapedAndKeptUnique) {
-  const ResolvedModel model = load_model_text(kHostileTopology, "hostile.json");
+  const ResolvedModel model = hostile_model();
   const exporter::ExportLayout layout = exporter::export_layout(model, {});
   EXPECT_EQ(layout.module_names[0], "m\"0");
   EXPECT_EQ(layout.module_names[2], "m_2");     // the tab became '_'

@@ -11,6 +11,7 @@
 #include "support/examples.hpp"
 #include "support/process.hpp"
 #include "support/random_models.hpp"
+#include "support/renamed.hpp"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -149,11 +150,13 @@ TEST(ExportMujocoTest, HostileNamesLoadAndAreFoundByTheirExportNames) {
     "modules": [
       { "id": "m\"0", "type": "backbone" },
       { "id": "<m1>&amp;", "type": "backbone", "parent": "m\"0", "parent_dock": "front" },
-      { "id": "m\t2", "type": "scout", "parent": "<m1>&amp;", "parent_dock": "front" },
-      { "id": "m_2", "type": "scout", "parent": "m\t2", "parent_dock": "front" }
+      { "id": "m~2", "type": "scout", "parent": "<m1>&amp;", "parent_dock": "front" },
+      { "id": "m_2", "type": "scout", "parent": "m~2", "parent_dock": "front" }
     ]
   })";
-  const ResolvedModel model = load_model_text(topology, "hostile.json");
+  // The readers refuse the tab; a model built in code may carry it.
+  const ResolvedModel model = testing::with_module_renamed(
+      load_model_text(topology, "hostile.json"), "m~2", "m\t2");
   for (const std::string file : {"hostile.xml", "hostile.urdf"}) {
     const std::string text = file == "hostile.xml" ? exporter::mjcf_text(model)
                                                    : exporter::urdf_text(model);

@@ -10,7 +10,9 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <algorithm>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -83,7 +85,10 @@ TEST(BoundedReader, NestingAtTheLimitIsStillJustJson) {
 
 TEST(BoundedReader, BracketsInsideStringsDoNotCount) {
   json doc = snake(2);
-  doc["name"] = std::string(200, '[') + "\"\\" + std::string(200, '{');
+  doc["name"] = std::string(30, '[') + "\"\\" + std::string(30, '{');
+  doc["modules"][1]["id"] = std::string(60, ']');
+  doc["modules"][1].erase("parent");
+  doc["modules"][1]["parent"] = "m0";
   EXPECT_EQ(refusal(doc.dump()), "");
 }
 
@@ -160,6 +165,88 @@ TEST(Overflow, LargestAcceptedNumbersStillGiveFiniteDynamics) {
   numeric.bias(q.data(), qd.data(), b.data());
   for (double v : M) EXPECT_TRUE(std::isfinite(v));
   for (double v : b) EXPECT_TRUE(std::isfinite(v));
+}
+
+// ---- Names: one line, bounded, usable as file names. --------------------------------------------
+
+TEST(Names, TooLongOrMultiLineNamesAndIdsAreRefusedAtCheck) {
+  json doc = snake(2);
+  doc["name"] = std::string(250, 'n');
+  EXPECT_NE(refusal(doc.dump()).find("t.json: name: 250 bytes long, more than the limit of 64"),
+            std::string::npos)
+      << refusal(doc.dump());
+  doc = snake(2);
+  doc["modules"][1]["id"] = "m1\nproject(evil)";
+  doc["modules"][1].erase("parent");
+  EXPECT_NE(refusal(doc.dump()).find("modules[1].id: contains a control character"),
+            std::string::npos)
+      << refusal(doc.dump());
+  const std::string resolved =
+      R"({"joints": [{"index": 0, "name": "a\tb", "parent": -1, "type": "revolute",
+          "axis": [0, 0, 1], "point": [0, 0, 0], "body": {"mass": 1, "com": [0, 0, 0],
+          "inertia": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}}]})";
+  EXPECT_NE(refusal(resolved).find("joints[0].name: contains a control character"),
+            std::string::npos)
+      << refusal(resolved);
+}
+
+TEST(Names, AFileNameThatCannotBeTheModelNameIsRefused) {
+  const std::string label = std::string(100, 'x') + ".json";
+  json doc = snake(2);
+  doc.erase("name");
+  EXPECT_NE(refusal(doc.dump(), label).find(label + ": name: missing, and the file's name"),
+            std::string::npos)
+      << refusal(doc.dump(), label);
+}
+
+// ---- All or nothing: a failure at any file leaves the output folder as it was. ------------------
+
+/// Every file below `dir` with its content, for comparing a folder before and after.
+std::map<std::string, std::string> snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  if (!fs::exists(dir)) return files;
+  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+    const std::string key = fs::relative(entry.path(), dir).string();
+    files[key] = entry.is_directory() ? "<folder>" : mbgen::testing::read_text(entry.path());
+  }
+  return files;
+}
+
+/// Runs `args` (which write below `out`) once to learn the files written, then once per file
+/// with that file's target made a folder (the commit fails there): each failing run must leave
+/// `out` exactly as it was, with a user's own file in it untouched.
+void expect_all_or_nothing(const std::vector<std::string>& args, const fs::path& out) {
+  const RunResult first = run_program(args);
+  ASSERT_EQ(first.code, 0) << describe(first);
+  std::vector<fs::path> written;
+  for (const auto& entry : fs::recursive_directory_iterator(out))
+    if (entry.is_regular_file()) written.push_back(entry.path());
+  ASSERT_GE(written.size(), 3u);
+  for (std::size_t k = 0; k < written.size(); k += std::max<std::size_t>(1, written.size() / 6)) {
+    fs::remove_all(out);
+    fs::create_directories(out);
+    write_text(out / "mine.txt", "the user's own file");
+    fs::create_directories(written[k] / "blocker");   // the target is now a non-empty folder
+    const auto before = snapshot(out);
+    const RunResult r = run_program(args);
+    EXPECT_NE(r.code, 0) << describe(r);
+    EXPECT_NE(r.err.find(written[k].string()), std::string::npos) << describe(r);
+    EXPECT_EQ(r.err.find(".mbgen-"), std::string::npos) << "names a temporary: " << describe(r);
+    EXPECT_EQ(snapshot(out), before) << "after a failure at " << written[k];
+  }
+}
+
+TEST(AllOrNothing, GenerateLeavesTheFolderAsItWas) {
+  TempDir dir("generate");
+  expect_all_or_nothing({MBGEN_EXE, "generate", kPendulum, "-o", (dir / "out").string(),
+                         "--quiet"},
+                        dir / "out");
+}
+
+TEST(AllOrNothing, FirmwareLeavesTheFolderAsItWas) {
+  TempDir dir("firmware");
+  expect_all_or_nothing({MBGEN_EXE, "firmware", kPendulum, "-o", (dir / "out").string()},
+                        dir / "out");
 }
 
 // ---- What the fuzzers found stays found. -------------------------------------------------------

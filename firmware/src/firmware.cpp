@@ -6,6 +6,7 @@
 #include "mbgen/generator/templates.hpp"
 #include "mbgen/dynamics/numeric_model.hpp"
 
+#include "mbgen/support/output_files.hpp"
 #include "mbgen/topology/model_io.hpp"
 
 #include <fmt/format.h>
@@ -427,17 +428,11 @@ FirmwareSources generate_firmware(const ResolvedModel& model, const FirmwareOpti
 }
 
 std::vector<std::string> write_firmware(const FirmwareSources& sources, const std::string& dir) {
-  std::vector<std::string> written;
-  for (const FirmwareFile& file : sources.files) {
-    const fs::path path = fs::path(dir) / file.path;
-    std::error_code error;
-    fs::create_directories(path.parent_path(), error);
-    if (error) throw std::runtime_error("cannot create " + path.parent_path().string() + ": " +
-                                        error.message());
-    write_file_atomically(path.string(), file.text);
-    written.push_back(path.string());
-  }
-  return written;
+  OutputTransaction output;
+  for (const FirmwareFile& file : sources.files)
+    output.stage_text((fs::path(dir) / file.path).string(), file.text);
+  output.commit();
+  return output.targets();
 }
 
 }  // namespace mbgen::firmware

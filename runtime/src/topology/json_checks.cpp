@@ -318,16 +318,42 @@ std::string stem_of(const std::string& label) {
   return stem.empty() ? std::string("model") : stem;
 }
 
+std::optional<std::string> read_name(const Json& value, const std::string& path,
+                                     Diagnostics& diag) {
+  const auto name = read_string(value, path, diag);
+  if (!name) return std::nullopt;
+  if (name->empty()) {
+    diag.error(path, "must not be empty");
+    return std::nullopt;
+  }
+  if (name->size() > kMaxNameLength) {
+    diag.error(path, fmt::format("{} bytes long, more than the limit of {} (names become file "
+                                 "names and identifiers)", name->size(), kMaxNameLength));
+    return std::nullopt;
+  }
+  for (const char c : *name) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte < 0x20 || byte == 0x7f) {
+      diag.error(path, "contains a control character (" + quote(*name) +
+                           "); names are one line of text");
+      return std::nullopt;
+    }
+  }
+  return name;
+}
+
 void read_name_and_gravity(const Json& doc, const std::string& label, ResolvedModel& model,
                            Diagnostics& diag) {
-  model.name = stem_of(label);
   if (has(doc, "name")) {
-    if (const auto name = read_string(doc["name"], "name", diag)) {
-      if (name->empty())
-        diag.error("name", "must not be empty");
-      else
-        model.name = *name;
-    }
+    if (const auto name = read_name(doc["name"], "name", diag)) model.name = *name;
+  } else {
+    // The default, the file's stem, must make a name as well.
+    Diagnostics stem_check(label);
+    if (const auto name = read_name(Json(stem_of(label)), "name", stem_check))
+      model.name = *name;
+    else
+      diag.error("name", "missing, and the file's name cannot stand in for it (" +
+                             quote(stem_of(label)) + "); give a \"name\"");
   }
   if (has(doc, "gravity")) {
     if (const auto g = read_vector3(doc["gravity"], "gravity", diag)) model.gravity = *g;

@@ -114,6 +114,14 @@ struct JointFields {
 void read_joint_fields(const Json& value, const std::string& path, JointFields& joint,
                        Diagnostics& diag);
 
+/// The longest name or id a model file may give (bytes).
+constexpr std::size_t kMaxNameLength = 64;
+
+/// A name or an id: a non-empty string of at most kMaxNameLength bytes without control
+/// characters (names become file names, identifiers, CSV columns and one-line messages).
+std::optional<std::string> read_name(const Json& value, const std::string& path,
+                                     Diagnostics& diag);
+
 /// The file's stem ("snake" for "dir/snake.json"), the default model name.
 std::string stem_of(const std::string& label);
 

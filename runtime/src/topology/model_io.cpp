@@ -14,7 +14,6 @@
 #include <sstream>
 
 #include <sys/stat.h>
-#include <unistd.h>
 
 namespace mbgen {
 
@@ -209,25 +208,6 @@ std::string read_model_file(const std::string& path) {
   }
   if (in.bad()) throw InputError({path + ": cannot read: " + std::strerror(errno)});
   return text;
-}
-
-void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::string temporary = fmt::format("{}.tmp{}", path, static_cast<long>(::getpid()));
-  {
-    std::ofstream file(temporary, std::ios::binary | std::ios::trunc);
-    if (!file) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
-    file << text;
-    file.close();
-    if (!file) {
-      std::remove(temporary.c_str());
-      throw std::runtime_error("cannot write " + path);
-    }
-  }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    const std::string reason = std::strerror(errno);
-    std::remove(temporary.c_str());
-    throw std::runtime_error("cannot write " + path + ": " + reason);
-  }
 }
 
 }  // namespace mbgen

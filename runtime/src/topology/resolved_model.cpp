@@ -85,7 +85,7 @@ void read_joint(const Json& value, std::size_t i, ResolvedModel& model, Diagnost
     }
   }
   if (has(value, "name")) {
-    if (const auto name = read_string(value["name"], key_path(path, "name"), diag))
+    if (const auto name = read_name(value["name"], key_path(path, "name"), diag))
       joint.name = *name;
   }
   if (has(value, "parent")) {
@@ -122,9 +122,8 @@ void check_joint_names(const ResolvedModel& model, Diagnostics& diag) {
   for (std::size_t i = 0; i < model.joints.size(); ++i) {
     const std::string& name = model.joints[i].name;
     const std::string path = key_path(index_path("joints", i), "name");
-    if (name.empty()) {
-      diag.error(path, "must not be empty");
-    } else if (!first.emplace(name, i).second) {
+    if (name.empty()) continue;   // refused by read_name already
+    if (!first.emplace(name, i).second) {
       diag.error(path, "duplicate joint name " + quote(name) + " (joints[" +
                            std::to_string(first[name]) + "] has it); joint names are unique");
     }

@@ -479,11 +479,8 @@ void read_module_id(const Json& m, std::size_t i, ModuleList& list, Diagnostics&
   std::optional<std::string> id;
   if (!has(m, "id")) {
     diag.error(path, "missing; every module has a unique id");
-  } else if ((id = read_string(m["id"], path, diag))) {
-    if (id->empty()) {
-      diag.error(path, "must not be empty");
-      id.reset();
-    }
+  } else {
+    id = read_name(m["id"], path, diag);
   }
   if (!id) return;
   list.entries[i].id = *id;

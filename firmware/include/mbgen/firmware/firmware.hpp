@@ -39,9 +39,10 @@ struct FirmwareSources {
 /// sim::ScenarioError for a bad scenario (or a trajectory without a table form).
 FirmwareSources generate_firmware(const ResolvedModel& model, const FirmwareOptions& options);
 
-/// Writes every file under `dir` (folders created as needed), each to a temporary name renamed
-/// into place; other files in `dir` are left alone. Returns the written paths. Throws
-/// std::runtime_error naming the file.
+/// Writes every file under `dir` (folders created as needed), all or nothing
+/// (support/output_files.hpp): on a failure at any file, `dir` is left exactly as it was; other
+/// files in `dir` are never touched. Returns the written paths. Throws std::runtime_error naming
+/// the file.
 std::vector<std::string> write_firmware(const FirmwareSources& sources, const std::string& dir);
 
 /// The text of mbgen_config.hpp alone (part of generate_firmware's output).

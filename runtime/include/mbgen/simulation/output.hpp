@@ -3,6 +3,7 @@
 #pragma once
 
 #include "mbgen/simulation/scenario.hpp"
+#include "mbgen/support/output_files.hpp"
 #include "mbgen/topology/model_io.hpp"
 
 #include <Eigen/Core>
@@ -41,7 +42,7 @@ std::string json_summary(const Metrics& metrics, const Scenario& scenario,
 std::string metrics_table(const Metrics& metrics, const Scenario& scenario,
                           const SimulationResult& result, const std::string& model_name);
 
-using mbgen::write_file_atomically;   // mbgen/model_io.hpp
+using mbgen::write_file_atomically;   // mbgen/support/output_files.hpp
 
 /// The gnuplot script that plots `csv_path` into `png_path`: per joint desired against actual
 /// (and the controller's estimate), then the errors of every joint; disturbances as vertical

@@ -68,9 +68,4 @@ std::string to_json_text(const ResolvedModel& model, int indent = 2);
 /// The JSON text of the built-in module library (backbone, scout), as shipped in runtime/modules.
 const std::string& builtin_module_library_json();
 
-/// Writes `text` to path + a temporary suffix, then renames it over `path`: a reader never
-/// sees half a file, and a failure leaves the old file as it was. Throws std::runtime_error
-/// naming the file.
-void write_file_atomically(const std::string& path, const std::string& text);
-
 }  // namespace mbgen
