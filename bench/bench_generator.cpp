@@ -68,12 +68,12 @@ void generate_timed(const mbgen::ResolvedModel& resolved,
   const auto start = Clock::now();
   const mbgen::generator::GeneratedCode code = mbgen::generator::generate(resolved, options);
   row.generate_s = std::chrono::duration<double>(Clock::now() - start).count();
-  for (const auto& f : code.functions) {
-    if (f.name == "mass_matrix") row.ops_M = f.ops.total();
-    if (f.name == "bias") row.ops_b = f.ops.total();
-    if (f.name == "coriolis") row.ops_C = f.ops.total();
-    if (f.name == "inverse_dynamics_derivatives") row.ops_dID = f.ops.total();
-  }
+  using mbgen::generator::FunctionId;
+  auto ops = [&code](FunctionId f) { return code.functions[static_cast<int>(f)].ops.total(); };
+  row.ops_M = ops(FunctionId::kMassMatrix);
+  row.ops_b = ops(FunctionId::kBias);
+  row.ops_C = ops(FunctionId::kCoriolis);
+  row.ops_dID = ops(FunctionId::kInverseDynamicsDerivatives);
 }
 
 // ns per call of the generated functions, the numeric runtime and KDL on a pool of random
@@ -85,11 +85,15 @@ void time_functions(const mbgen::ResolvedModel& resolved,
   using F2 = void (*)(const double*, const double*, double*);
   using F3 = void (*)(const double*, const double*, const double*, double*);
   using F3x2 = void (*)(const double*, const double*, const double*, double*, double*);
-  const auto gen_M = reinterpret_cast<F1>(compiled.symbol("mass_matrix"));
-  const auto gen_b = reinterpret_cast<F2>(compiled.symbol("bias"));
-  const auto gen_C = reinterpret_cast<F2>(compiled.symbol("coriolis"));
-  const auto gen_dID = reinterpret_cast<F3x2>(compiled.symbol("inverse_dynamics_derivatives"));
-  const auto gen_FD = reinterpret_cast<F3>(compiled.symbol("forward_dynamics"));
+  using mbgen::generator::FunctionId;
+  auto symbol = [&compiled](FunctionId f) {
+    return compiled.symbol(mbgen::generator::function_name(f));
+  };
+  const auto gen_M = reinterpret_cast<F1>(symbol(FunctionId::kMassMatrix));
+  const auto gen_b = reinterpret_cast<F2>(symbol(FunctionId::kBias));
+  const auto gen_C = reinterpret_cast<F2>(symbol(FunctionId::kCoriolis));
+  const auto gen_dID = reinterpret_cast<F3x2>(symbol(FunctionId::kInverseDynamicsDerivatives));
+  const auto gen_FD = reinterpret_cast<F3>(symbol(FunctionId::kForwardDynamics));
 
   const int n = row.dof;
   const mbgen::Model model = mbgen::build_model(resolved);

@@ -178,4 +178,32 @@ std::string count_noun(long long count, const std::string& singular, const std::
   return fmt::format("{} {}", count, count == 1 ? singular : plural);
 }
 
+std::vector<std::string> strategy_names() {
+  std::vector<std::string> names;
+  for (int i = 0; i < control::kStrategyCount; ++i)
+    names.push_back(control::strategy_names()[i].name);
+  return names;
+}
+
+std::vector<std::string> estimator_names() {
+  std::vector<std::string> names;
+  for (int i = 0; i < control::kEstimatorCount; ++i)
+    names.push_back(control::estimator_names()[i].name);
+  return names;
+}
+
+control::StrategyKind parse_strategy(const std::string& option, const std::string& name) {
+  control::StrategyKind kind;
+  if (!control::parse_strategy(name.c_str(), &kind))
+    throw UsageError(option + ": unknown controller " + name);
+  return kind;
+}
+
+control::EstimatorKind parse_estimator(const std::string& option, const std::string& name) {
+  control::EstimatorKind kind;
+  if (!control::parse_estimator(name.c_str(), &kind))
+    throw UsageError(option + ": unknown estimator " + name);
+  return kind;
+}
+
 }  // namespace mbgen::cli

@@ -2,6 +2,7 @@
 // error reporting, parsing vectors given on the command line, and printing JSON numbers exactly.
 #pragma once
 
+#include "mbgen/control/control.hpp"
 #include "mbgen/topology/resolved_model.hpp"
 
 #include <CLI/CLI.hpp>
@@ -113,5 +114,12 @@ class NonFiniteResult : public std::runtime_error {
 
 /// "1 degree of freedom", "12 degrees of freedom".
 std::string count_noun(long long count, const std::string& singular, const std::string& plural);
+
+/// The names --controller and --estimator take: the control code's tables (control/names.hpp).
+std::vector<std::string> strategy_names();
+std::vector<std::string> estimator_names();
+/// The strategy or estimator of that name. Throws UsageError naming `option`.
+control::StrategyKind parse_strategy(const std::string& option, const std::string& name);
+control::EstimatorKind parse_estimator(const std::string& option, const std::string& name);
 
 }  // namespace mbgen::cli

@@ -79,12 +79,13 @@ int run_generate(GenerateSettings settings) {
     std::cout << fmt::format("{}: {} degrees of freedom, target {}, scalar {}, generated in {:.3f} s\n\n",
                              file_label(settings.file), model.dof(), settings.target,
                              settings.scalar, seconds);
-    std::cout << fmt::format("{:<30} {:>9} {:>9} {:>6} {:>8} {:>5} {:>11} {:>9}\n", "function",
-                             "add", "mul", "div", "sin/cos", "sqrt", "temporaries", "time [s]");
+    std::cout << fmt::format("{:<30} {:>9} {:>9} {:>6} {:>8} {:>5} {:>11} {:>8} {:>9}\n",
+                             "function", "add", "mul", "div", "sin/cos", "sqrt", "temporaries",
+                             "inlined", "time [s]");
     for (const generator::FunctionReport& f : code.functions)
-      std::cout << fmt::format("{:<30} {:>9} {:>9} {:>6} {:>8} {:>5} {:>11} {:>9.3f}\n", f.name,
-                               f.ops.add, f.ops.mul, f.ops.div, f.ops.trig, f.ops.sqrt,
-                               f.temporaries, f.seconds);
+      std::cout << fmt::format("{:<30} {:>9} {:>9} {:>6} {:>8} {:>5} {:>11} {:>8} {:>9.3f}\n",
+                               f.name, f.ops.add, f.ops.mul, f.ops.div, f.ops.trig, f.ops.sqrt,
+                               f.temporaries, f.inlined, f.seconds);
     std::cout << '\n';
   }
   for (const generator::GeneratedFile& file : code.files)
@@ -112,7 +113,8 @@ void add_generate_command(CLI::App& root, Commands& commands) {
                 "Keep the inertial parameters (10 per body) as a run-time input instead of "
                 "numbers baked into the code");
   app->add_flag("--stats", settings->stats,
-                "Print operation counts and the time of each function's derivation");
+                "Print, per function, the operation counts, the temporaries declared and those "
+                "inlined into their single use, and the time of its derivation");
   app->add_flag("-q,--quiet", settings->quiet, "No progress on stderr");
   app->footer("Writes <prefix>_dynamics.h, <prefix>_dynamics.c and <prefix>_model.hpp, each to a "
               "temporary name renamed into place. See docs/generator.md.");

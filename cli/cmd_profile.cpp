@@ -45,8 +45,8 @@ int run_profile_command(const ProfileCommandOptions& o) {
   p.emulator = o.emulator      ? profile::EmulatorUse::Required
                : o.no_emulator ? profile::EmulatorUse::Off
                                : profile::EmulatorUse::Auto;
-  p.controller = *sim::parse_controller(o.controller);
-  p.estimator = *sim::parse_estimator(o.estimator);
+  p.controller = parse_strategy("--controller", o.controller);
+  p.estimator = parse_estimator("--estimator", o.estimator);
   p.control_dt = o.control_dt;
   p.bandwidth = o.bandwidth;
   p.damping = o.damping;
@@ -61,10 +61,6 @@ int run_profile_command(const ProfileCommandOptions& o) {
   }
   std::cout << (o.json ? profile::profile_json(profile) : profile::profile_text(profile));
   return kExitOk;
-}
-
-std::vector<std::string> controller_names() {
-  return {"open-loop", "pd", "pd-gravity", "augmented-pd", "pid", "computed-torque", "local"};
 }
 
 }  // namespace
@@ -94,10 +90,10 @@ void add_profile_command(CLI::App& root, Commands& commands) {
   app->add_flag("--emulator", o->emulator,
                 "Require the QEMU profile (exit 2 if the ARM toolchain or QEMU is missing)");
   app->add_option("--controller", o->controller, "The control law of the control step")
-      ->check(CLI::IsMember(controller_names()))
+      ->check(CLI::IsMember(strategy_names()))
       ->capture_default_str();
   app->add_option("--estimator", o->estimator, "The control step's estimator")
-      ->check(CLI::IsMember({"none", "ekf"}))
+      ->check(CLI::IsMember(estimator_names()))
       ->capture_default_str();
   app->add_option("--control-dt", o->control_dt, "Sample time (s): the EKF's prediction step")
       ->capture_default_str();

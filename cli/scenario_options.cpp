@@ -36,12 +36,11 @@ void add_strategy_options(CLI::App& app, ScenarioOptions& o, const ScenarioDefau
     o.controller = "computed-torque";
     controller->capture_default_str();
   }
-  controller->check(CLI::IsMember({"open-loop", "pd", "pd-gravity", "augmented-pd", "pid",
-                                   "computed-torque", "local"}));
+  controller->check(CLI::IsMember(strategy_names()));
   o.estimator = d.estimator;
   app.add_option("--estimator", o.estimator, "none (the measured angles and their backward "
                                              "difference) or ekf")
-      ->check(CLI::IsMember({"none", "ekf"}))
+      ->check(CLI::IsMember(estimator_names()))
       ->capture_default_str();
   app.add_option("--trajectory", o.trajectory, "step, sine (a wave along the joints) or gait "
                                                "(legged organisms)")
@@ -89,12 +88,8 @@ void add_gain_options(CLI::App& app, ScenarioOptions& o) {
 void apply_controller_options(const ScenarioOptions& o, const ResolvedModel& model,
                               sim::Scenario& s) {
   const int n = model.dof();
-  const auto controller = sim::parse_controller(o.controller);
-  const auto estimator = sim::parse_estimator(o.estimator);
-  if (!controller) throw UsageError("--controller: unknown controller " + o.controller);
-  if (!estimator) throw UsageError("--estimator: unknown estimator " + o.estimator);
-  s.controller = *controller;
-  s.estimator = *estimator;
+  s.controller = parse_strategy("--controller", o.controller);
+  s.estimator = parse_estimator("--estimator", o.estimator);
   if (!(o.bandwidth > 0.0)) throw UsageError("--bandwidth must be positive");
   if (!(o.damping > 0.0)) throw UsageError("--damping must be positive");
   s.bandwidth = o.bandwidth;

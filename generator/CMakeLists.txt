@@ -26,21 +26,20 @@ target_include_directories(mbgen_generator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 target_link_libraries(mbgen_generator PUBLIC mbgen_runtime PkgConfig::GINAC ${CMAKE_DL_LIBS}
                       PRIVATE fmt::fmt mbgen_warnings)
 
-# generated/ holds the emitted code of the examples, checked in; test_generated_golden fails when
-# it is stale. `cmake --build build --target refresh-generated` rewrites it.
-file(GLOB MBGEN_EXAMPLE_TOPOLOGIES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/topologies/*.json)
+# generated/ holds the emitted code of the examples, checked in; generated/regenerate.txt lists
+# the command that writes each folder. test_generated_golden reruns them and fails when a file is
+# stale; `cmake --build build --target refresh-generated` runs them.
+set(MBGEN_REGENERATE_LIST ${PROJECT_SOURCE_DIR}/generated/regenerate.txt)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${MBGEN_REGENERATE_LIST})
+file(STRINGS ${MBGEN_REGENERATE_LIST} MBGEN_REGENERATE_LINES REGEX "^mbgen ")
 set(MBGEN_REFRESH_COMMANDS "")
-foreach(topology ${MBGEN_EXAMPLE_TOPOLOGIES})
-  get_filename_component(example ${topology} NAME_WE)
-  list(APPEND MBGEN_REFRESH_COMMANDS COMMAND $<TARGET_FILE:mbgen> generate
-       examples/topologies/${example}.json -o generated/${example} --quiet)
+foreach(line ${MBGEN_REGENERATE_LINES})
+  string(REGEX REPLACE "^mbgen " "" arguments "${line}")
+  separate_arguments(arguments UNIX_COMMAND "${arguments}")
+  list(APPEND MBGEN_REFRESH_COMMANDS COMMAND $<TARGET_FILE:mbgen> ${arguments} --quiet)
 endforeach()
 add_custom_target(refresh-generated
   ${MBGEN_REFRESH_COMMANDS}
-  COMMAND $<TARGET_FILE:mbgen> generate examples/models/double_pendulum.json
-          -o generated/double_pendulum --quiet
-  COMMAND $<TARGET_FILE:mbgen> generate examples/topologies/quadruped.json
-          -o generated/quadruped_blackfin --target blackfin --scalar float --quiet
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
   DEPENDS mbgen
-  COMMENT "Regenerating generated/ from examples/")
+  COMMENT "Regenerating generated/ by the commands of generated/regenerate.txt")

@@ -530,10 +530,10 @@ TEST(SimulateCliTest, PlotIsAPng) {
 TEST(GeneratedModelTest, SimulationWithCompiledModelMatchesTheNumericModel) {
   const ResolvedModel& resolved = pendulum();
   const auto compiled = generator::CompiledModel::build(resolved, generator::GenerateOptions{});
-  for (sim::Controller controller : {sim::Controller::ComputedTorque, sim::Controller::Local}) {
+  for (control::StrategyKind controller : {control::kComputedTorque, control::kLocal}) {
     sim::Scenario s;
     s.controller = controller;
-    s.estimator = sim::Estimator::Ekf;
+    s.estimator = control::kEkfEstimator;
     s.trajectory = sim::sine_trajectory(2, 0.3, 1.0, 0.785);
     s.duration = 1.2;
     s.noise_variance = 3e-4;
@@ -557,17 +557,10 @@ TEST(GeneratedModelTest, ControlHeadersBuildFreestandingWithTheGeneratedWrapper)
   const generator::GeneratedCode code = generator::generate(pendulum(), options);
   const std::filesystem::path dir = temp_path("firmware");
   std::filesystem::create_directories(dir);
-  std::string wrapper_class, wrapper_file, c_file;
-  for (const generator::GeneratedFile& f : code.files) {
-    std::ofstream(dir / f.name) << f.text;
-    std::smatch m;
-    if (std::regex_search(f.text, m, std::regex("class (\\w+) \\{"))) {
-      wrapper_class = m[1];
-      wrapper_file = f.name;
-    }
-    if (f.name.size() > 2 && f.name.substr(f.name.size() - 2) == ".c") c_file = f.name;
-  }
-  ASSERT_FALSE(wrapper_class.empty());
+  for (const generator::GeneratedFile& f : code.files) std::ofstream(dir / f.name) << f.text;
+  const std::string& wrapper_class = code.class_name;
+  const std::string& wrapper_file = code.wrapper_file;
+  const std::string& c_file = code.source_file;
   std::ofstream(dir / "main.cpp")
       << "#include \"" << wrapper_file << "\"\n#include \"mbgen/control/control.hpp\"\n"
       << "#include <stdio.h>\n"

@@ -1,5 +1,7 @@
-// generated/ is never stale: every folder in it is regenerated with the command recorded in its
-// own banner and must match byte for byte, and every example topology has its folder.
+// generated/ is never stale. generated/regenerate.txt lists the command that writes each folder
+// (the refresh-generated target runs the same list): every command is rerun here and must give
+// the checked-in files byte for byte, each file's banner must record that command, and every
+// folder of generated/ and every example topology must have its line.
 // Refresh with: cmake --build build --target refresh-generated
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -11,6 +13,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -25,20 +28,41 @@ std::string read(const fs::path& path) {
   return text.str();
 }
 
-// The "Regenerate: mbgen generate ..." line of a generated file, without "mbgen ".
-std::string regenerate_arguments(const fs::path& c_file) {
-  const std::string text = read(c_file);
-  std::smatch match;
-  const std::regex line("Regenerate: mbgen (generate [^\n]*)");
-  return std::regex_search(text, match, line) ? match[1].str() : "";
+struct Command {
+  std::string line;     // "mbgen generate FILE -o generated/NAME ..."
+  std::string input;    // FILE
+  std::string folder;   // NAME
+};
+
+// The lines of generated/regenerate.txt that are commands (the others are comments).
+std::vector<Command> regenerate_commands() {
+  std::vector<Command> commands;
+  std::istringstream lines(read(kSource / "generated" / "regenerate.txt"));
+  const std::regex command("mbgen generate (\\S+) -o generated/(\\S+)( .*)?");
+  for (std::string line; std::getline(lines, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::smatch match;
+    EXPECT_TRUE(std::regex_match(line, match, command)) << "regenerate.txt: " << line;
+    if (!match.empty()) commands.push_back({line, match[1].str(), match[2].str()});
+  }
+  return commands;
 }
 
-TEST(GeneratedFolderTest, EveryExampleTopologyHasItsGeneratedCode) {
+TEST(GeneratedFolderTest, EveryFolderAndEveryExampleTopologyHasItsCommand) {
+  const std::vector<Command> commands = regenerate_commands();
+  std::set<std::string> listed, inputs;
+  for (const Command& c : commands) {
+    EXPECT_TRUE(listed.insert(c.folder).second) << "generated/" << c.folder << " listed twice";
+    inputs.insert(c.input);
+  }
+  std::set<std::string> folders;
+  for (const auto& entry : fs::directory_iterator(kSource / "generated"))
+    if (entry.is_directory()) folders.insert(entry.path().filename().string());
+  EXPECT_EQ(folders, listed) << "generated/ and generated/regenerate.txt disagree";
   for (const auto& entry : fs::directory_iterator(kSource / "examples" / "topologies")) {
     if (entry.path().extension() != ".json") continue;
-    const std::string name = entry.path().stem().string();
-    EXPECT_TRUE(fs::exists(kSource / "generated" / name / (name + "_dynamics.c")))
-        << "generated/" << name << " is missing; run the refresh-generated target";
+    const std::string file = "examples/topologies/" + entry.path().filename().string();
+    EXPECT_TRUE(inputs.count(file)) << file << " has no line in generated/regenerate.txt";
   }
 }
 
@@ -49,33 +73,27 @@ TEST(GeneratedFolderTest, RegeneratingEveryFolderGivesIdenticalFiles) {
   fs::remove_all(scratch);
   fs::create_directories(scratch);
   fs::create_directory_symlink(kSource / "examples", scratch / "examples");
-  int folders = 0;
-  for (const auto& folder : fs::directory_iterator(kSource / "generated")) {
-    if (!folder.is_directory()) continue;
-    fs::path c_file;
-    for (const auto& f : fs::directory_iterator(folder.path()))
-      if (f.path().string().size() > 11 &&
-          f.path().string().substr(f.path().string().size() - 11) == "_dynamics.c")
-        c_file = f.path();
-    ASSERT_FALSE(c_file.empty()) << folder.path() << " has no *_dynamics.c";
-    const std::string args = regenerate_arguments(c_file);
-    ASSERT_FALSE(args.empty()) << c_file << " has no Regenerate line";
-    const std::string command = "cd '" + scratch.string() + "' && '" + MBGEN_EXE + "' " + args +
-                                " --quiet > /dev/null";
-    ASSERT_EQ(std::system(command.c_str()), 0) << command;
-    const fs::path fresh = scratch / "generated" / folder.path().filename();
+  const std::vector<Command> commands = regenerate_commands();
+  ASSERT_GE(commands.size(), 3u);
+  for (const Command& c : commands) {
+    const std::string run = "cd '" + scratch.string() + "' && '" + MBGEN_EXE + "' " +
+                            c.line.substr(6) + " --quiet > /dev/null";
+    ASSERT_EQ(std::system(run.c_str()), 0) << run;
+    const fs::path folder = kSource / "generated" / c.folder;
+    const fs::path fresh = scratch / "generated" / c.folder;
     std::set<std::string> expected, produced;
-    for (const auto& f : fs::directory_iterator(folder.path())) expected.insert(f.path().filename());
+    for (const auto& f : fs::directory_iterator(folder)) expected.insert(f.path().filename());
     for (const auto& f : fs::directory_iterator(fresh)) produced.insert(f.path().filename());
-    EXPECT_EQ(expected, produced) << folder.path();
+    EXPECT_EQ(expected, produced) << folder;
     for (const std::string& name : expected) {
-      EXPECT_TRUE(read(folder.path() / name) == read(fresh / name))
-          << "generated/" << folder.path().filename().string() << "/" << name
+      const std::string text = read(folder / name);
+      EXPECT_TRUE(text == read(fresh / name))
+          << "generated/" << c.folder << "/" << name
           << " is stale; run the refresh-generated target";
+      EXPECT_NE(text.find("Regenerate: " + c.line + "\n"), std::string::npos)
+          << "generated/" << c.folder << "/" << name << " does not record: " << c.line;
     }
-    ++folders;
   }
-  EXPECT_GE(folders, 3);
   fs::remove_all(scratch);
 }
 

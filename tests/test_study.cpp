@@ -12,8 +12,8 @@
 namespace mbgen {
 namespace {
 
-using sim::Controller;
-using sim::Estimator;
+using Controller = control::StrategyKind;
+using Estimator = control::EstimatorKind;
 
 std::string example(const std::string& name) {
   return std::string(MBGEN_SOURCE_DIR) + "/examples/topologies/" + name;
@@ -28,7 +28,7 @@ const ResolvedModel& pendulum() {
 const std::vector<sim::Disturbance> kDisturbances = {{0.55, 0, -0.15}, {1.0, 1, 0.15}};
 
 sim::Scenario scenario(Controller c, std::shared_ptr<sim::Trajectory> trajectory,
-                       Estimator e = Estimator::None) {
+                       Estimator e = control::kNoEstimator) {
   sim::Scenario s;
   s.controller = c;
   s.estimator = e;
@@ -54,7 +54,7 @@ double rms_between(const sim::SimulationResult& r, const Eigen::MatrixXd& a,
 }
 
 TEST(StudyTest, Finding1_OpenLoopDoesNotCorrectADisturbance) {
-  sim::Scenario s = scenario(Controller::OpenLoop, sine());
+  sim::Scenario s = scenario(control::kOpenLoop, sine());
   s.disturbances = kDisturbances;
   const sim::SimulationResult r = sim::simulate(pendulum(), s);
   const sim::Metrics m = sim::compute_metrics(r, s);
@@ -68,8 +68,8 @@ TEST(StudyTest, Finding1_OpenLoopDoesNotCorrectADisturbance) {
 }
 
 TEST(StudyTest, Finding2_GravityCompensationRemovesPdSteadyStateError) {
-  const sim::Scenario pd = scenario(Controller::Pd, sim::step_trajectory(2, 0.3));
-  const sim::Scenario pdg = scenario(Controller::PdGravity, sim::step_trajectory(2, 0.3));
+  const sim::Scenario pd = scenario(control::kPd, sim::step_trajectory(2, 0.3));
+  const sim::Scenario pdg = scenario(control::kPdGravity, sim::step_trajectory(2, 0.3));
   const sim::Metrics a = sim::compute_metrics(sim::simulate(pendulum(), pd), pd);
   const sim::Metrics b = sim::compute_metrics(sim::simulate(pendulum(), pdg), pdg);
   for (int j = 0; j < 2; ++j) {
@@ -88,8 +88,8 @@ TEST(StudyTest, Finding2_GravityCompensationRemovesPdSteadyStateError) {
 
 TEST(StudyTest, Finding3_AugmentedPdTracksASineBetterThanPdWithGravity) {
   for (bool disturbed : {false, true}) {
-    sim::Scenario pdg = scenario(Controller::PdGravity, sine());
-    sim::Scenario apd = scenario(Controller::AugmentedPd, sine());
+    sim::Scenario pdg = scenario(control::kPdGravity, sine());
+    sim::Scenario apd = scenario(control::kAugmentedPd, sine());
     if (disturbed) pdg.disturbances = apd.disturbances = kDisturbances;
     const sim::Metrics a = sim::compute_metrics(sim::simulate(pendulum(), pdg), pdg);
     const sim::Metrics b = sim::compute_metrics(sim::simulate(pendulum(), apd), apd);
@@ -121,11 +121,11 @@ class HeldThenReleased : public sim::Trajectory {
 };
 
 TEST(StudyTest, Finding4_PidRemovesTheOffsetAndAntiWindupCutsTheOvershoot) {
-  const sim::Scenario pid = scenario(Controller::Pid, sim::step_trajectory(2, 0.3));
+  const sim::Scenario pid = scenario(control::kPid, sim::step_trajectory(2, 0.3));
   const sim::Metrics m = sim::compute_metrics(sim::simulate(pendulum(), pid), pid);
   for (int j = 0; j < 2; ++j) EXPECT_LT(m.steady_state_error(j), 1e-4) << "joint " << j;
 
-  sim::Scenario held = scenario(Controller::Pid, std::make_shared<HeldThenReleased>());
+  sim::Scenario held = scenario(control::kPid, std::make_shared<HeldThenReleased>());
   held.duration = 2.5;
   // Decoupled gains (the diagonals of the defaults): with the full M(q_s) scaling, joint 0's
   // large error also saturates joint 1, whose reaction then pulls the upper link down.
@@ -160,8 +160,8 @@ TEST(StudyTest, Finding4_PidRemovesTheOffsetAndAntiWindupCutsTheOvershoot) {
 }
 
 TEST(StudyTest, Finding5_LocalStabilizationTracksSmallAmplitudesFarBetter) {
-  const sim::Scenario small = scenario(Controller::Local, sine(0.05));
-  const sim::Scenario large = scenario(Controller::Local, sine(0.6));
+  const sim::Scenario small = scenario(control::kLocal, sine(0.05));
+  const sim::Scenario large = scenario(control::kLocal, sine(0.6));
   const sim::SimulationResult rs = sim::simulate(pendulum(), small);
   const sim::Metrics a = sim::compute_metrics(rs, small);
   const sim::Metrics b = sim::compute_metrics(sim::simulate(pendulum(), large), large);
@@ -180,7 +180,7 @@ TEST(StudyTest, Finding6_ComputedTorqueErrorDecaysAtTheRateKpKdSet) {
   // (e(0) = -delta, e'(0) = 0) the slow mode dominates: |e| ~ exp(-10 t).
   const double kp = 400.0, kd = 50.0;
   const double rate = (kd - std::sqrt(kd * kd - 4 * kp)) / 2;
-  sim::Scenario s = scenario(Controller::ComputedTorque, sim::step_trajectory(2, 0.3));
+  sim::Scenario s = scenario(control::kComputedTorque, sim::step_trajectory(2, 0.3));
   s.Kp = kp * Eigen::Matrix2d::Identity();
   s.Kd = kd * Eigen::Matrix2d::Identity();
   s.duration = 2.0;
@@ -215,7 +215,7 @@ void velocity_errors(const sim::SimulationResult& r, int j, double h, double* ek
 }
 
 TEST(StudyTest, Finding7_EkfVelocityBeatsTheDifferenceOfNoisyAngles) {
-  sim::Scenario s = scenario(Controller::ComputedTorque, sine(), Estimator::Ekf);
+  sim::Scenario s = scenario(control::kComputedTorque, sine(), control::kEkfEstimator);
   s.noise_variance = 0.0003;
   s.disturbances = kDisturbances;
   const sim::SimulationResult r = sim::simulate(pendulum(), s);
@@ -246,15 +246,15 @@ TEST(StudyTest, SameScenariosRunOnTheSnakeAndTheQuadruped) {
     auto trajectory = std::string(c.file) == "snake5.json"
                           ? std::shared_ptr<sim::Trajectory>(sine(0.3, n, 0.5))
                           : sim::gait_trajectory(model, 0.3, 1.0, 1.5707963267948966);
-    for (Controller controller : {Controller::OpenLoop, Controller::Pd, Controller::PdGravity,
-                                  Controller::AugmentedPd, Controller::Pid,
-                                  Controller::ComputedTorque, Controller::Local}) {
+    for (Controller controller : {control::kOpenLoop, control::kPd, control::kPdGravity,
+                                  control::kAugmentedPd, control::kPid,
+                                  control::kComputedTorque, control::kLocal}) {
       sim::Scenario s = scenario(controller, trajectory);
       s.bandwidth = c.bandwidth;
       s.disturbances = kDisturbances;
       const sim::SimulationResult r = sim::simulate(model, s);
       const sim::Metrics m = sim::compute_metrics(r, s);
-      const std::string label = std::string(c.file) + " " + sim::to_string(controller);
+      const std::string label = std::string(c.file) + " " + control::strategy_name(controller);
       ASSERT_FALSE(r.diverged) << label;
       EXPECT_TRUE(r.q.allFinite() && r.qd.allFinite() && r.tau.allFinite()) << label;
       for (int j = 0; j < n; ++j) {
@@ -262,14 +262,14 @@ TEST(StudyTest, SameScenariosRunOnTheSnakeAndTheQuadruped) {
         EXPECT_LE(r.q.col(j).maxCoeff(), r.upper(j)) << label;
         EXPECT_GE(r.q.col(j).minCoeff(), r.lower(j)) << label;
       }
-      if (controller == Controller::ComputedTorque || controller == Controller::AugmentedPd) {
+      if (controller == control::kComputedTorque || controller == control::kAugmentedPd) {
         // The model-based laws recover from both disturbances and settle.
         EXPECT_TRUE(m.disturbances[0].recovery_time && m.disturbances[1].recovery_time) << label;
         EXPECT_LT(m.steady_state_error.maxCoeff(), 0.01) << label;
       }
     }
     // The EKF with computed torque under noise: stable, and its velocity beats the difference.
-    sim::Scenario s = scenario(Controller::ComputedTorque, trajectory, Estimator::Ekf);
+    sim::Scenario s = scenario(control::kComputedTorque, trajectory, control::kEkfEstimator);
     s.bandwidth = c.bandwidth;
     s.noise_variance = 0.0003;
     s.disturbances = kDisturbances;

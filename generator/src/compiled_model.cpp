@@ -6,11 +6,14 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
+#include <utility>
 
 namespace mbgen::generator {
 
@@ -50,48 +53,52 @@ std::string shell_quote(const std::string& s) {
   return q + "'";
 }
 
-// Calls a generated function of a inputs and b outputs through its C signature.
+// Calls a generated C function of A inputs and B outputs, void f(const S*..., S*...), whatever A
+// and B are (the registry's functions have one to three of each).
+template <typename S, std::size_t... I, std::size_t... O>
+void invoke_as(void* fn, const S* const* in, S* const* out, std::index_sequence<I...>,
+               std::index_sequence<O...>) {
+  using Function = void (*)(std::conditional_t<true, const S*, decltype(I)>...,
+                            std::conditional_t<true, S*, decltype(O)>...);
+  reinterpret_cast<Function>(fn)(in[I]..., out[O]...);
+}
+
+template <typename S, std::size_t A, std::size_t... O>
+void invoke_with_inputs(void* fn, const S* const* in, S* const* out, std::size_t b,
+                        std::index_sequence<O...>) {
+  // One candidate per output count 1..3; the one with b outputs runs.
+  ((b == O + 1 ? invoke_as<S>(fn, in, out, std::make_index_sequence<A>(),
+                              std::make_index_sequence<O + 1>())
+               : void()),
+   ...);
+}
+
 template <typename S>
 void invoke(void* fn, const S* const* in, std::size_t a, S* const* out, std::size_t b) {
-  if (a == 1 && b == 1) {
-    reinterpret_cast<void (*)(const S*, S*)>(fn)(in[0], out[0]);
-  } else if (a == 2 && b == 1) {
-    reinterpret_cast<void (*)(const S*, const S*, S*)>(fn)(in[0], in[1], out[0]);
-  } else if (a == 3 && b == 1) {
-    reinterpret_cast<void (*)(const S*, const S*, const S*, S*)>(fn)(in[0], in[1], in[2], out[0]);
-  } else if (a == 3 && b == 2) {
-    reinterpret_cast<void (*)(const S*, const S*, const S*, S*, S*)>(fn)(in[0], in[1], in[2],
-                                                                        out[0], out[1]);
-  } else if (a == 2 && b == 3) {
-    reinterpret_cast<void (*)(const S*, const S*, S*, S*, S*)>(fn)(in[0], in[1], out[0], out[1],
-                                                                  out[2]);
-  } else {
+  if (a < 1 || a > 3 || b < 1 || b > 3)
     throw std::logic_error("no generated function has this signature");
-  }
+  const auto outputs = std::make_index_sequence<3>();
+  if (a == 1) invoke_with_inputs<S, 1>(fn, in, out, b, outputs);
+  if (a == 2) invoke_with_inputs<S, 2>(fn, in, out, b, outputs);
+  if (a == 3) invoke_with_inputs<S, 3>(fn, in, out, b, outputs);
 }
 
 // A float model: round the inputs to float, widen the outputs back.
-void invoke_float(void* fn, int n, std::initializer_list<const double*> inputs,
-                  std::initializer_list<std::pair<double*, int>> outputs) {
+void invoke_float(void* fn, int n, const FunctionSpec& spec, const double* const* inputs,
+                  double* const* outputs) {
+  const int a = spec.inputs.size(), b = spec.outputs.size();
   std::vector<std::vector<float>> in_buffers, out_buffers;
   std::vector<const float*> in;
   std::vector<float*> out;
-  for (const double* x : inputs) in_buffers.emplace_back(x, x + n);
-  for (const auto& [y, size] : outputs) out_buffers.emplace_back(static_cast<std::size_t>(size));
-  for (auto& b : in_buffers) in.push_back(b.data());
-  for (auto& b : out_buffers) out.push_back(b.data());
+  for (int k = 0; k < a; ++k) in_buffers.emplace_back(inputs[k], inputs[k] + n);
+  for (int k = 0; k < b; ++k)
+    out_buffers.emplace_back(static_cast<std::size_t>(spec.outputs[k].size.of(n)));
+  for (auto& buffer : in_buffers) in.push_back(buffer.data());
+  for (auto& buffer : out_buffers) out.push_back(buffer.data());
   invoke<float>(fn, in.data(), in.size(), out.data(), out.size());
-  std::size_t k = 0;
-  for (const auto& [y, size] : outputs) {
-    for (int i = 0; i < size; ++i) y[i] = out_buffers[k][static_cast<std::size_t>(i)];
-    ++k;
-  }
+  for (int k = 0; k < b; ++k)
+    std::copy(out_buffers[k].begin(), out_buffers[k].end(), outputs[k]);
 }
-
-const char* const kFunctionNames[] = {
-    "mass_matrix", "gravity", "bias", "coriolis", "coriolis_times", "inverse_dynamics",
-    "inverse_dynamics_derivatives", "forward_dynamics", "state_jacobians", "dynamics_terms",
-    "energy"};
 
 }  // namespace
 
@@ -158,7 +165,8 @@ std::shared_ptr<CompiledModel> CompiledModel::build(const ResolvedModel& model,
   compiled->handle_ = dlopen(compiled->path_.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!compiled->handle_)
     throw std::runtime_error(std::string("cannot load the generated model: ") + dlerror());
-  for (int f = 0; f < kFunctionCount; ++f) compiled->functions_[f] = compiled->symbol(kFunctionNames[f]);
+  for (int f = 0; f < kFunctionCount; ++f)
+    compiled->functions_[f] = compiled->symbol(kEmittedFunctions[f].name);
   return compiled;
 }
 
@@ -173,55 +181,22 @@ void* CompiledModel::symbol(const std::string& function) const {
   return fn;
 }
 
-void CompiledModel::call(Function function, std::initializer_list<const double*> inputs,
-                         std::initializer_list<std::pair<double*, int>> outputs) const {
-  void* fn = functions_[function];
-  if (scalar_ == Scalar::Float) return invoke_float(fn, n_, inputs, outputs);
-  const double* in[3] = {};
-  double* out[3] = {};
-  std::size_t a = 0, b = 0;
-  for (const double* x : inputs) in[a++] = x;
-  for (const auto& y : outputs) out[b++] = y.first;
-  invoke<double>(fn, in, a, out, b);
+void CompiledModel::call(FunctionId function, std::initializer_list<const double*> inputs,
+                         std::initializer_list<double*> outputs) const {
+  const FunctionSpec& spec = function_spec(function);
+  if (static_cast<int>(inputs.size()) != spec.inputs.size() ||
+      static_cast<int>(outputs.size()) != spec.outputs.size())
+    throw std::logic_error(std::string("wrong number of arrays for ") + spec.name);
+  call(function, inputs.begin(), outputs.begin());
 }
 
-void CompiledModel::mass_matrix(const double* q, double* M) const {
-  call(kMassMatrix, {q}, {{M, n_ * n_}});
-}
-void CompiledModel::gravity(const double* q, double* N) const { call(kGravity, {q}, {{N, n_}}); }
-void CompiledModel::bias(const double* q, const double* qd, double* b) const {
-  call(kBias, {q, qd}, {{b, n_}});
-}
-void CompiledModel::coriolis(const double* q, const double* qd, double* C) const {
-  call(kCoriolis, {q, qd}, {{C, n_ * n_}});
-}
-void CompiledModel::coriolis_times(const double* q, const double* qd, const double* v,
-                                   double* Cv) const {
-  call(kCoriolisTimes, {q, qd, v}, {{Cv, n_}});
-}
-void CompiledModel::inverse_dynamics(const double* q, const double* qd, const double* qdd,
-                                     double* tau) const {
-  call(kInverseDynamics, {q, qd, qdd}, {{tau, n_}});
-}
-void CompiledModel::inverse_dynamics_derivatives(const double* q, const double* qd,
-                                                 const double* qdd, double* dtau_dq,
-                                                 double* dtau_dqd) const {
-  call(kInverseDynamicsDerivatives, {q, qd, qdd}, {{dtau_dq, n_ * n_}, {dtau_dqd, n_ * n_}});
-}
-void CompiledModel::forward_dynamics(const double* q, const double* qd, const double* tau,
-                                     double* qdd) const {
-  call(kForwardDynamics, {q, qd, tau}, {{qdd, n_}});
-}
-void CompiledModel::state_jacobians(const double* q, const double* qd, const double* tau,
-                                    double* dfdx, double* dfdu) const {
-  call(kStateJacobians, {q, qd, tau}, {{dfdx, 4 * n_ * n_}, {dfdu, 2 * n_ * n_}});
-}
-void CompiledModel::dynamics_terms(const double* q, const double* qd, double* M, double* C,
-                                   double* N) const {
-  call(kDynamicsTerms, {q, qd}, {{M, n_ * n_}, {C, n_ * n_}, {N, n_}});
-}
-void CompiledModel::energy(const double* q, const double* qd, double* kinetic_potential) const {
-  call(kEnergy, {q, qd}, {{kinetic_potential, 2}});
+void CompiledModel::call(FunctionId function, const double* const* inputs,
+                         double* const* outputs) const {
+  const FunctionSpec& spec = function_spec(function);
+  void* fn = functions_[static_cast<int>(function)];
+  if (scalar_ == generator::Scalar::Float) return invoke_float(fn, n_, spec, inputs, outputs);
+  invoke<double>(fn, inputs, static_cast<std::size_t>(spec.inputs.size()), outputs,
+                 static_cast<std::size_t>(spec.outputs.size()));
 }
 
 }  // namespace mbgen::generator

@@ -98,10 +98,19 @@ double estimated_cycles(const OperationTally& o, const CostTable& t, bool loop_c
          static_cast<double>(o.neg) * t.neg + arithmetic * (t.memory + (loop_code ? t.loop : 0));
 }
 
+// The generated functions a control step calls (function_registry.hpp), then the EKF's halves
+// and the step itself.
+constexpr FunctionId kProfiledModelFunctions[] = {
+    FunctionId::kMassMatrix, FunctionId::kBias, FunctionId::kCoriolis,
+    FunctionId::kInverseDynamicsDerivatives, FunctionId::kForwardDynamics};
+
 const std::vector<std::string>& profiled_function_names() {
-  static const std::vector<std::string> names = {
-      "mass_matrix",      "bias",        "coriolis",    "inverse_dynamics_derivatives",
-      "forward_dynamics", "ekf_predict", "ekf_correct", "control_step"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> list;
+    for (FunctionId f : kProfiledModelFunctions) list.push_back(function_name(f));
+    for (const char* part : {"ekf_predict", "ekf_correct", "control_step"}) list.push_back(part);
+    return list;
+  }();
   return names;
 }
 
@@ -120,13 +129,13 @@ double uniform(std::mt19937_64& engine, double lo, double hi) {
 
 // The profiled controller: default gains at q_s = 0, a seeded pseudo-random state.
 ControlSetup make_setup(const ResolvedModel& model, const NumericModel& numeric,
-                        const ProfileOptions& options, sim::Estimator estimator) {
+                        const ProfileOptions& options, control::EstimatorKind estimator) {
   ControlSetup s;
   const int n = numeric.nv();
   const std::size_t nn = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
   s.n = n;
-  s.strategy = sim::strategy_kind(options.controller);
-  s.estimator = estimator == sim::Estimator::Ekf ? control::kEkfEstimator : control::kNoEstimator;
+  s.strategy = options.controller;
+  s.estimator = estimator;
   s.h = options.control_dt;
   const Eigen::VectorXd q_s = Eigen::VectorXd::Zero(n);
   {
@@ -140,7 +149,7 @@ ControlSetup make_setup(const ResolvedModel& model, const NumericModel& numeric,
   }
   s.K.assign(2 * nn, 0.0);
   s.u_s.assign(static_cast<std::size_t>(n), 0.0);
-  if (options.controller == sim::Controller::Local) {
+  if (options.controller == control::kLocal) {
     const LocalDesign design =
         design_local_stabilization(numeric, q_s, options.bandwidth, options.damping);
     if (!design.ok())
@@ -250,23 +259,23 @@ HostTimes time_host(const Model& m, const ControlSetup& s, const ControlSetup& e
   std::vector<double> a(static_cast<std::size_t>(4 * n * n)), b(a.size());
   const int R = o.repeat;
   const double B = o.batch_seconds;
-  out.ns["mass_matrix"] = median_ns([&] {
+  out.ns[function_name(FunctionId::kMassMatrix)] = median_ns([&] {
     m.mass_matrix(q.data(), a.data());
     g_sink = a[0];
   }, R, B);
-  out.ns["bias"] = median_ns([&] {
+  out.ns[function_name(FunctionId::kBias)] = median_ns([&] {
     m.bias(q.data(), qd.data(), a.data());
     g_sink = a[0];
   }, R, B);
-  out.ns["coriolis"] = median_ns([&] {
+  out.ns[function_name(FunctionId::kCoriolis)] = median_ns([&] {
     m.coriolis(q.data(), qd.data(), a.data());
     g_sink = a[0];
   }, R, B);
-  out.ns["inverse_dynamics_derivatives"] = median_ns([&] {
+  out.ns[function_name(FunctionId::kInverseDynamicsDerivatives)] = median_ns([&] {
     m.inverse_dynamics_derivatives(q.data(), qd.data(), x3.data(), a.data(), b.data());
     g_sink = a[0] + b[0];
   }, R, B);
-  out.ns["forward_dynamics"] = median_ns([&] {
+  out.ns[function_name(FunctionId::kForwardDynamics)] = median_ns([&] {
     m.forward_dynamics(q.data(), qd.data(), x3.data(), a.data());
     g_sink = a[0];
   }, R, B);
@@ -542,8 +551,8 @@ Profile profile_header(const ResolvedModel& model, const std::string& topology_l
   p.topology = topology_label;
   p.model_name = model.name;
   p.scalar = options.scalar;
-  p.controller = sim::to_string(options.controller);
-  p.estimator = sim::to_string(options.estimator);
+  p.controller = control::strategy_name(options.controller);
+  p.estimator = control::estimator_name(options.estimator);
   p.cortex_m4_mhz = options.cortex_m4_mhz;
   p.blackfin_mhz = options.blackfin_mhz;
   p.blackfin_table = blackfin_cost_table(options.scalar);
@@ -571,7 +580,7 @@ CodeCounts count_code(const ResolvedModel& model, const ProfileOptions& options,
   c.blackfin = function_costs(generate(model, blackfin));
   c.portable_control = count_control_portable(model, c.portable, setup);
   c.blackfin_control = count_control_blackfin(model, c.blackfin, setup);
-  if (options.estimator != sim::Estimator::Ekf) {
+  if (options.estimator != control::kEkfEstimator) {
     const ControlCounts a = count_control_portable(model, c.portable, ekf_setup);
     const ControlCounts b = count_control_blackfin(model, c.blackfin, ekf_setup);
     c.portable_control.ekf_predict = a.ekf_predict;
@@ -645,7 +654,7 @@ void add_goals(Profile& p, const ProfileOptions& options) {
       if (f.name == name) return f;
     throw std::logic_error("profile: no " + name);
   };
-  const bool ekf = options.estimator == sim::Estimator::Ekf;
+  const bool ekf = options.estimator == control::kEkfEstimator;
   const FunctionProfile& step = find("control_step");
   const FunctionProfile& predict = find("ekf_predict");
   const FunctionProfile& correct = find("ekf_correct");
@@ -671,7 +680,7 @@ Profile run_profile(const ResolvedModel& model, const std::string& topology_labe
                                             sim::kMaxDof));
 
   const ControlSetup setup = make_setup(model, numeric, options, options.estimator);
-  const ControlSetup ekf_setup = make_setup(model, numeric, options, sim::Estimator::Ekf);
+  const ControlSetup ekf_setup = make_setup(model, numeric, options, control::kEkfEstimator);
   const CodeCounts counts = count_code(model, options, setup, ekf_setup);
   const auto host = host_times(model, numeric, options, setup, ekf_setup);
 

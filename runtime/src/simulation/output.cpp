@@ -127,8 +127,8 @@ std::string json_string(const std::string& text) {
 std::string json_summary(const Metrics& m, const Scenario& s, const SimulationResult& r,
                          const std::string& model_name) {
   std::string out = "{\n";
-  out += fmt::format("  \"controller\": {},\n", json_string(to_string(s.controller)));
-  out += fmt::format("  \"estimator\": {},\n", json_string(to_string(s.estimator)));
+  out += fmt::format("  \"controller\": {},\n", json_string(control::strategy_name(s.controller)));
+  out += fmt::format("  \"estimator\": {},\n", json_string(control::estimator_name(s.estimator)));
   out += fmt::format("  \"duration\": {},\n", json_double(s.duration));
   out += fmt::format("  \"dt\": {},\n", json_double(s.dt));
   out += fmt::format("  \"rms_error\": {},\n", json_array(m.rms_error));
@@ -183,7 +183,7 @@ std::string metrics_table(const Metrics& m, const Scenario& s, const SimulationR
   std::string out = fmt::format(
       "{}: {} controller, estimator {}, {} trajectory, {} s (plant step {} s, control step {} "
       "s), noise variance {}{}\n\n",
-      model_name, to_string(s.controller), to_string(s.estimator),
+      model_name, control::strategy_name(s.controller), control::estimator_name(s.estimator),
       s.trajectory ? s.trajectory->name() : "?", s.duration, s.dt, s.control_dt,
       s.noise_variance, r.diverged ? ", DIVERGED" : "");
   std::size_t width = 5;

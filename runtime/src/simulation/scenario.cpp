@@ -1,4 +1,4 @@
-// Scenario names and the checks that make a scenario runnable.
+// The checks that make a scenario runnable.
 #include "mbgen/simulation/scenario.hpp"
 
 #include "mbgen/simulation/trajectory.hpp"
@@ -12,52 +12,7 @@ namespace mbgen::sim {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDefaultLimit = kPi / 4;   // +-45 deg where the model gives no software limit
-
-struct Names {
-  Controller controller;
-  const char* name;
-};
-constexpr Names kControllers[] = {
-    {Controller::OpenLoop, "open-loop"},     {Controller::Pd, "pd"},
-    {Controller::PdGravity, "pd-gravity"},   {Controller::AugmentedPd, "augmented-pd"},
-    {Controller::Pid, "pid"},                {Controller::ComputedTorque, "computed-torque"},
-    {Controller::Local, "local"}};
 }  // namespace
-
-const char* to_string(Controller controller) {
-  for (const Names& n : kControllers)
-    if (n.controller == controller) return n.name;
-  return "?";
-}
-
-const char* to_string(Estimator estimator) {
-  return estimator == Estimator::Ekf ? "ekf" : "none";
-}
-
-std::optional<Controller> parse_controller(const std::string& name) {
-  for (const Names& n : kControllers)
-    if (name == n.name) return n.controller;
-  return std::nullopt;
-}
-
-std::optional<Estimator> parse_estimator(const std::string& name) {
-  if (name == "none") return Estimator::None;
-  if (name == "ekf") return Estimator::Ekf;
-  return std::nullopt;
-}
-
-control::StrategyKind strategy_kind(Controller controller) {
-  switch (controller) {
-    case Controller::OpenLoop: return control::kOpenLoop;
-    case Controller::Pd: return control::kPd;
-    case Controller::PdGravity: return control::kPdGravity;
-    case Controller::AugmentedPd: return control::kAugmentedPd;
-    case Controller::Pid: return control::kPid;
-    case Controller::ComputedTorque: return control::kComputedTorque;
-    case Controller::Local: return control::kLocal;
-  }
-  return control::kPd;
-}
 
 namespace detail {
 

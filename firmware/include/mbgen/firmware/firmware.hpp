@@ -45,9 +45,10 @@ FirmwareSources generate_firmware(const ResolvedModel& model, const FirmwareOpti
 /// the file.
 std::vector<std::string> write_firmware(const FirmwareSources& sources, const std::string& dir);
 
-/// The text of mbgen_config.hpp alone (part of generate_firmware's output).
+/// The text of mbgen_config.hpp alone (part of generate_firmware's output), for the controller's
+/// generated model `code`.
 std::string firmware_config(const ResolvedModel& model, const FirmwareOptions& options,
-                            const std::string& model_class);
+                            const generator::GeneratedCode& code);
 
 /// Compiled in by CMake (firmware/CMakeLists.txt): the folder's skeleton, templates/firmware/**
 /// by relative path; the board support, targets/cortex-m4/board/** as targets/cortex-m4/**;

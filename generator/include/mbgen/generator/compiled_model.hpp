@@ -4,6 +4,7 @@
 #pragma once
 
 #include "mbgen/generator/emit.hpp"
+#include "mbgen/generator/function_registry.hpp"
 
 #include <initializer_list>
 #include <memory>
@@ -29,28 +30,55 @@ class CompiledModel {
   CompiledModel(const CompiledModel&) = delete;
   CompiledModel& operator=(const CompiledModel&) = delete;
 
-  int dof() const { return n_; }
-  Scalar scalar() const { return scalar_; }
+  using Scalar = double;   // the interface's scalar, whatever the generated one
+
+  int nv() const { return n_; }
+  generator::Scalar generated_scalar() const { return scalar_; }
   const std::string& library_path() const { return path_; }
   const GeneratedCode& code() const { return code_; }
 
-  // The generated functions, called in double whatever the generated scalar (inputs are
-  // rounded to float for a float model). Arrays as in the generated header: matrices row-major.
-  // A double model is called directly and allocates nothing; a float model converts through
-  // buffers allocated per call (a checking path, not a control loop's).
-  void mass_matrix(const double* q, double* M) const;
-  void gravity(const double* q, double* N) const;
-  void bias(const double* q, const double* qd, double* b) const;
-  void coriolis(const double* q, const double* qd, double* C) const;
-  void coriolis_times(const double* q, const double* qd, const double* v, double* Cv) const;
-  void inverse_dynamics(const double* q, const double* qd, const double* qdd, double* tau) const;
+  // The generated functions (function_registry.hpp), called in double whatever the generated
+  // scalar (inputs are rounded to float for a float model). Arrays as in the generated header:
+  // matrices row-major. A double model is called directly and allocates nothing; a float model
+  // converts through buffers allocated per call (a checking path, not a control loop's).
+  void mass_matrix(const double* q, double* M) const { call(FunctionId::kMassMatrix, {q}, {M}); }
+  void gravity(const double* q, double* N) const { call(FunctionId::kGravity, {q}, {N}); }
+  void bias(const double* q, const double* qd, double* b) const {
+    call(FunctionId::kBias, {q, qd}, {b});
+  }
+  void coriolis(const double* q, const double* qd, double* C) const {
+    call(FunctionId::kCoriolis, {q, qd}, {C});
+  }
+  void coriolis_times(const double* q, const double* qd, const double* v, double* Cv) const {
+    call(FunctionId::kCoriolisTimes, {q, qd, v}, {Cv});
+  }
+  void inverse_dynamics(const double* q, const double* qd, const double* qdd, double* tau) const {
+    call(FunctionId::kInverseDynamics, {q, qd, qdd}, {tau});
+  }
   void inverse_dynamics_derivatives(const double* q, const double* qd, const double* qdd,
-                                    double* dtau_dq, double* dtau_dqd) const;
-  void forward_dynamics(const double* q, const double* qd, const double* tau, double* qdd) const;
+                                    double* dtau_dq, double* dtau_dqd) const {
+    call(FunctionId::kInverseDynamicsDerivatives, {q, qd, qdd}, {dtau_dq, dtau_dqd});
+  }
+  void forward_dynamics(const double* q, const double* qd, const double* tau, double* qdd) const {
+    call(FunctionId::kForwardDynamics, {q, qd, tau}, {qdd});
+  }
   void state_jacobians(const double* q, const double* qd, const double* tau, double* dfdx,
-                       double* dfdu) const;
-  void dynamics_terms(const double* q, const double* qd, double* M, double* C, double* N) const;
-  void energy(const double* q, const double* qd, double* kinetic_potential) const;
+                       double* dfdu) const {
+    call(FunctionId::kStateJacobians, {q, qd, tau}, {dfdx, dfdu});
+  }
+  void dynamics_terms(const double* q, const double* qd, double* M, double* C, double* N) const {
+    call(FunctionId::kDynamicsTerms, {q, qd}, {M, C, N});
+  }
+  void energy(const double* q, const double* qd, double* kinetic_potential) const {
+    call(FunctionId::kEnergy, {q, qd}, {kinetic_potential});
+  }
+
+  /// Calls the registry function `function` with its inputs and outputs in registry order
+  /// (sizes from the registry). Throws std::logic_error if the counts do not match it.
+  void call(FunctionId function, std::initializer_list<const double*> inputs,
+            std::initializer_list<double*> outputs) const;
+  /// The same with as many inputs and outputs as the registry gives the function.
+  void call(FunctionId function, const double* const* inputs, double* const* outputs) const;
 
   /// The generated C function `<prefix>_<function>` itself (e.g. "mass_matrix"), for callers
   /// that cast it to its C signature and call it without conversion (the benchmark).
@@ -58,21 +86,13 @@ class CompiledModel {
 
  private:
   CompiledModel() = default;
-  enum Function {
-    kMassMatrix, kGravity, kBias, kCoriolis, kCoriolisTimes, kInverseDynamics,
-    kInverseDynamicsDerivatives, kForwardDynamics, kStateJacobians, kDynamicsTerms, kEnergy,
-    kFunctionCount
-  };
-  // Calls `function` with inputs of n_ entries each and outputs of the given sizes.
-  void call(Function function, std::initializer_list<const double*> inputs,
-            std::initializer_list<std::pair<double*, int>> outputs) const;
 
   int n_ = 0;
-  Scalar scalar_ = Scalar::Double;
+  generator::Scalar scalar_ = generator::Scalar::Double;
   std::string path_;
   std::string prefix_;
   void* handle_ = nullptr;
-  void* functions_[kFunctionCount] = {};   // resolved once, at load
+  void* functions_[kFunctionCount] = {};   // registry order, resolved once at load
   GeneratedCode code_;
 };
 

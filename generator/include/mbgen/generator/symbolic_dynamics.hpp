@@ -23,7 +23,7 @@ class SymbolicDynamics {
   SymbolicDynamics(const ResolvedModel& model, ExpressionBuilder& builder,
                    const SVector& inertial_parameters = {});
 
-  int dof() const { return n_; }
+  int nv() const { return n_; }
 
   /// Joint transforms at q (sin and cos of each angle become temporaries). Call first.
   void set_configuration(const SVector& q);

@@ -16,6 +16,7 @@
 
 #include "mbgen/generator/c_printer.hpp"
 #include "mbgen/generator/emit.hpp"
+#include "mbgen/generator/function_registry.hpp"
 
 #include <cmath>
 #include <map>
@@ -166,8 +167,8 @@ class CountingModel {
  public:
   typedef CountingScalar Scalar;
 
-  CountingModel(const Inner& inner, int dof, FunctionCosts costs)
-      : inner_(&inner), n_(dof), costs_(std::move(costs)) {
+  CountingModel(const Inner& inner, int nv, FunctionCosts costs)
+      : inner_(&inner), n_(nv), costs_(std::move(costs)) {
     for (auto& b : in_) b.resize(static_cast<std::size_t>(n_));
     for (auto& b : out_) b.resize(static_cast<std::size_t>(4 * n_ * n_));
   }
@@ -175,56 +176,56 @@ class CountingModel {
   int nv() const { return n_; }
 
   void mass_matrix(const Scalar* q, Scalar* M) const {
-    charge("mass_matrix");
+    charge(FunctionId::kMassMatrix);
     inner_->mass_matrix(in(0, q), out(0));
     store(0, M, n_ * n_);
   }
   void gravity(const Scalar* q, Scalar* N) const {
-    charge("gravity");
+    charge(FunctionId::kGravity);
     inner_->gravity(in(0, q), out(0));
     store(0, N, n_);
   }
   void bias(const Scalar* q, const Scalar* qd, Scalar* b) const {
-    charge("bias");
+    charge(FunctionId::kBias);
     inner_->bias(in(0, q), in(1, qd), out(0));
     store(0, b, n_);
   }
   void coriolis(const Scalar* q, const Scalar* qd, Scalar* C) const {
-    charge("coriolis");
+    charge(FunctionId::kCoriolis);
     inner_->coriolis(in(0, q), in(1, qd), out(0));
     store(0, C, n_ * n_);
   }
   void coriolis_times(const Scalar* q, const Scalar* qd, const Scalar* v, Scalar* Cv) const {
-    charge("coriolis_times");
+    charge(FunctionId::kCoriolisTimes);
     inner_->coriolis_times(in(0, q), in(1, qd), in(2, v), out(0));
     store(0, Cv, n_);
   }
   void inverse_dynamics(const Scalar* q, const Scalar* qd, const Scalar* qdd, Scalar* tau) const {
-    charge("inverse_dynamics");
+    charge(FunctionId::kInverseDynamics);
     inner_->inverse_dynamics(in(0, q), in(1, qd), in(2, qdd), out(0));
     store(0, tau, n_);
   }
   void inverse_dynamics_derivatives(const Scalar* q, const Scalar* qd, const Scalar* qdd,
                                     Scalar* dtau_dq, Scalar* dtau_dqd) const {
-    charge("inverse_dynamics_derivatives");
+    charge(FunctionId::kInverseDynamicsDerivatives);
     inner_->inverse_dynamics_derivatives(in(0, q), in(1, qd), in(2, qdd), out(0), out(1));
     store(0, dtau_dq, n_ * n_);
     store(1, dtau_dqd, n_ * n_);
   }
   void forward_dynamics(const Scalar* q, const Scalar* qd, const Scalar* tau, Scalar* qdd) const {
-    charge("forward_dynamics");
+    charge(FunctionId::kForwardDynamics);
     inner_->forward_dynamics(in(0, q), in(1, qd), in(2, tau), out(0));
     store(0, qdd, n_);
   }
   void state_jacobians(const Scalar* q, const Scalar* qd, const Scalar* tau, Scalar* dfdx,
                        Scalar* dfdu) const {
-    charge("state_jacobians");
+    charge(FunctionId::kStateJacobians);
     inner_->state_jacobians(in(0, q), in(1, qd), in(2, tau), out(0), out(1));
     store(0, dfdx, 4 * n_ * n_);
     store(1, dfdu, 2 * n_ * n_);
   }
   void dynamics_terms(const Scalar* q, const Scalar* qd, Scalar* M, Scalar* C, Scalar* N) const {
-    charge("dynamics_terms");
+    charge(FunctionId::kDynamicsTerms);
     inner_->dynamics_terms(in(0, q), in(1, qd), out(0), out(1), out(2));
     store(0, M, n_ * n_);
     store(1, C, n_ * n_);
@@ -232,11 +233,11 @@ class CountingModel {
   }
 
  private:
-  void charge(const char* function) const {
-    const auto found = costs_.find(function);
+  void charge(FunctionId function) const {
+    const auto found = costs_.find(function_name(function));
     if (found == costs_.end())
       throw std::logic_error(std::string("no operation counts for generated function ") +
-                             function);
+                             function_name(function));
     operation_tally().ops += found->second;
   }
   const double* in(int slot, const Scalar* x) const {

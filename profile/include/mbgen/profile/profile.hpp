@@ -56,8 +56,8 @@ struct ProfileOptions {
   double cortex_m4_mhz = 168.0;      // STM32F4-class
   double blackfin_mhz = 600.0;       // BF561
   EmulatorUse emulator = EmulatorUse::Auto;
-  sim::Controller controller = sim::Controller::ComputedTorque;
-  sim::Estimator estimator = sim::Estimator::Ekf;
+  control::StrategyKind controller = control::kComputedTorque;
+  control::EstimatorKind estimator = control::kEkfEstimator;
   double control_dt = 1e-3;          // s, the EKF's prediction step
   double bandwidth = 20.0, damping = 1.0;   // default gains (control/strategies.hpp)
   std::uint64_t seed = 1;            // the profiled state

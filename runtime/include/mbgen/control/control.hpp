@@ -17,15 +17,40 @@
 #include "mbgen/control/ekf.hpp"
 #include "mbgen/control/matrix.hpp"
 #include "mbgen/control/model_interface.hpp"
+#include "mbgen/control/names.hpp"
 #include "mbgen/control/strategies.hpp"
 
 namespace mbgen {
 namespace control {
 inline namespace MBGEN_CONTROL_BACKEND {
 
-enum EstimatorKind { kNoEstimator, kEkfEstimator };
+// Each estimator once, as the strategies (strategies.hpp, names.hpp).
+#define MBGEN_CONTROL_ESTIMATORS(X)                                                           \
+  X(kNoEstimator, "none", "the measured angles and their backward difference")               \
+  X(kEkfEstimator, "ekf", "the extended Kalman filter (ekf.hpp)")
 
-template <typename Model, int MaxDof, typename T = typename ModelScalar<Model>::type>
+enum EstimatorKind { MBGEN_CONTROL_ESTIMATORS(MBGEN_CONTROL_ENUMERATOR) };
+
+static const int kEstimatorCount = 0 MBGEN_CONTROL_ESTIMATORS(MBGEN_CONTROL_ENUM_COUNT);
+
+/// One row per estimator, in enum order.
+inline const EnumName* estimator_names() {
+  static const EnumName table[] = {MBGEN_CONTROL_ESTIMATORS(MBGEN_CONTROL_ENUM_NAME)};
+  return table;
+}
+/// "ekf" for kEkfEstimator; "?" for no estimator kind.
+inline const char* estimator_name(EstimatorKind kind) {
+  const EnumName* row = find_enum_value(estimator_names(), kEstimatorCount, kind);
+  return row ? row->name : "?";
+}
+/// The estimator named `name` (estimator_name's), if there is one.
+inline bool parse_estimator(const char* name, EstimatorKind* kind) {
+  const EnumName* row = find_enum_name(estimator_names(), kEstimatorCount, name);
+  if (row) *kind = static_cast<EstimatorKind>(row->value);
+  return row != 0;
+}
+
+template <typename Model, int MaxDof, typename T = typename Model::Scalar>
 class Control {
  public:
   typedef T Scalar;
@@ -37,7 +62,7 @@ class Control {
   /// freedom and sets the sample time h (s). Limits default to none; gains to zero. Returns
   /// false if the model has more than MaxDof degrees of freedom or h is not positive.
   bool init(const Model& model, StrategyKind strategy, EstimatorKind estimator, T h) {
-    const int n = model_dof(model);
+    const int n = model.nv();
     if (n < 1 || n > MaxDof || !(h > T(0))) return false;
     model_ = &model;
     n_ = n;

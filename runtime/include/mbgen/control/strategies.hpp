@@ -6,20 +6,44 @@
 
 #include "mbgen/control/matrix.hpp"
 #include "mbgen/control/model_interface.hpp"
+#include "mbgen/control/names.hpp"
 
 namespace mbgen {
 namespace control {
 inline namespace MBGEN_CONTROL_BACKEND {
 
-enum StrategyKind {
-  kOpenLoop,        // tau = M(q_d) qdd_d + C(q_d, qd_d) qd_d + N(q_d)
-  kPd,              // tau = Kp e + Kd e'
-  kPdGravity,       // tau = Kp e + Kd e' + N(q)
-  kAugmentedPd,     // tau = M(q) qdd_d + C(q, qd) qd_d + N(q) + Kd e' + Kp e
-  kPid,             // tau = Kp e + Ki int(e) dt + Kd e', with anti-windup
-  kComputedTorque,  // tau = M(q) (qdd_d + Kd e' + Kp e) + C(q, qd) qd + N(q)
-  kLocal            // tau = u_s - K (x - x_d), x = [q; qd], K from an LQR design at x_s
-};
+// Each strategy once: its enumerator, its name on the command line and in output files, and its
+// law. StrategyKind and strategy_names() are both expanded from this list (names.hpp).
+#define MBGEN_CONTROL_STRATEGIES(X)                                                          \
+  X(kOpenLoop, "open-loop", "tau = M(q_d) qdd_d + C(q_d, qd_d) qd_d + N(q_d)")              \
+  X(kPd, "pd", "tau = Kp e + Kd e'")                                                         \
+  X(kPdGravity, "pd-gravity", "tau = Kp e + Kd e' + N(q)")                                   \
+  X(kAugmentedPd, "augmented-pd", "tau = M(q) qdd_d + C(q, qd) qd_d + N(q) + Kd e' + Kp e") \
+  X(kPid, "pid", "tau = Kp e + Ki int(e) dt + Kd e', with anti-windup")                      \
+  X(kComputedTorque, "computed-torque",                                                      \
+    "tau = M(q) (qdd_d + Kd e' + Kp e) + C(q, qd) qd + N(q)")                                \
+  X(kLocal, "local", "tau = u_s - K (x - x_d), x = [q; qd], K from an LQR design at x_s")
+
+enum StrategyKind { MBGEN_CONTROL_STRATEGIES(MBGEN_CONTROL_ENUMERATOR) };
+
+static const int kStrategyCount = 0 MBGEN_CONTROL_STRATEGIES(MBGEN_CONTROL_ENUM_COUNT);
+
+/// One row per strategy, in enum order.
+inline const EnumName* strategy_names() {
+  static const EnumName table[] = {MBGEN_CONTROL_STRATEGIES(MBGEN_CONTROL_ENUM_NAME)};
+  return table;
+}
+/// "computed-torque" for kComputedTorque; "?" for no strategy.
+inline const char* strategy_name(StrategyKind kind) {
+  const EnumName* row = find_enum_value(strategy_names(), kStrategyCount, kind);
+  return row ? row->name : "?";
+}
+/// The strategy named `name` (strategy_name's), if there is one.
+inline bool parse_strategy(const char* name, StrategyKind* kind) {
+  const EnumName* row = find_enum_name(strategy_names(), kStrategyCount, name);
+  if (row) *kind = static_cast<StrategyKind>(row->value);
+  return row != 0;
+}
 
 /// M, C and N at the controller's state (q, qd), evaluated once per control step and shared by
 /// the control law and the estimator.
@@ -138,7 +162,7 @@ void local_law(int n, const T* K, const T* u_s, const T* q, const T* qd, const T
 template <typename Model, typename T, int MaxDof>
 void default_gains(const Model& model, StrategyKind kind, const T* q_s, T w, T z,
                    Gains<T, MaxDof>& gains, T* M_work) {
-  const int n = model_dof(model);
+  const int n = model.nv();
   gains.resize(n);
   if (kind == kComputedTorque) {
     for (int i = 0; i < n; ++i) {

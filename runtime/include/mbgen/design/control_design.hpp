@@ -70,7 +70,7 @@ template <typename Model>
 LocalDesign design_local_stabilization(const Model& model, const Eigen::VectorXd& q_s,
                                        double bandwidth, double damping) {
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  const int n = control::model_dof(model);
+  const int n = model.nv();
   const Eigen::VectorXd qd = Eigen::VectorXd::Zero(n);
   Eigen::VectorXd u_s(n);
   model.gravity(q_s.data(), u_s.data());

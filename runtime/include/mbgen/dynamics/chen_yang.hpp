@@ -33,7 +33,7 @@ class ChenYangModel {
  public:
   explicit ChenYangModel(const ResolvedModel& model);
 
-  int dof() const { return n_; }
+  int nv() const { return n_; }
   /// M, C and N at (q, q'). Allocates: this is the reference engine, not the runtime.
   ChenYangTerms evaluate(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) const;
   /// tau = M q'' + C q' + N.

@@ -56,13 +56,12 @@ ControllerSetup controller_setup(const ResolvedModel& model,
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   const detail::Setup setup = detail::prepare(model, scenario);
   const int n = setup.n;
-  if (control::model_dof(controller_model) != n)
+  if (controller_model.nv() != n)
     throw ScenarioError("the controller's model has a different number of joints");
   ControllerSetup c;
   c.n = n;
-  c.strategy = strategy_kind(scenario.controller);
-  c.estimator = scenario.estimator == Estimator::Ekf ? control::kEkfEstimator
-                                                     : control::kNoEstimator;
+  c.strategy = scenario.controller;
+  c.estimator = scenario.estimator;
   c.h = scenario.control_dt;
   c.anti_windup = scenario.anti_windup;
   detail::setup_limits_and_ekf(setup, scenario, c);

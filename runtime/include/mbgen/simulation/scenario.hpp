@@ -3,14 +3,13 @@
 // (detail::prepare). The controller's capacity in the simulator is kMaxDof.
 #pragma once
 
-#include "mbgen/control/strategies.hpp"
+#include "mbgen/control/control.hpp"
 #include "mbgen/topology/resolved_model.hpp"
 
 #include <Eigen/Core>
 
 #include <cstdint>
 #include <memory>
-#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -24,15 +23,6 @@ constexpr int kMaxDof = 32;
 /// (samples x joints; the result holds eight such matrices): work and memory stay bounded.
 constexpr double kMaxPlantSteps = 2e7;
 constexpr double kMaxRecordedValues = 4e6;
-
-enum class Controller { OpenLoop, Pd, PdGravity, AugmentedPd, Pid, ComputedTorque, Local };
-enum class Estimator { None, Ekf };
-
-const char* to_string(Controller controller);   // "open-loop", "pd", ... as on the CLI
-const char* to_string(Estimator estimator);     // "none", "ekf"
-std::optional<Controller> parse_controller(const std::string& name);
-std::optional<Estimator> parse_estimator(const std::string& name);
-control::StrategyKind strategy_kind(Controller controller);
 
 /// A bad scenario (a joint index out of range, a step that does not divide the sample time...).
 class ScenarioError : public std::invalid_argument {
@@ -49,8 +39,9 @@ struct Disturbance {
 class Trajectory;   // trajectory.hpp
 
 struct Scenario {
-  Controller controller = Controller::ComputedTorque;
-  Estimator estimator = Estimator::None;
+  // The names of both (control::strategy_name, control::estimator_name) are those of the CLI.
+  control::StrategyKind controller = control::kComputedTorque;
+  control::EstimatorKind estimator = control::kNoEstimator;
   std::shared_ptr<const Trajectory> trajectory;
   double duration = 2.0;       // s
   double dt = 1e-3;            // plant step (s)
