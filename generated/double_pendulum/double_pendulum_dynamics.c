@@ -19,38 +19,33 @@
 #include <math.h>
 
 /* M(q): mass matrix, row-major n x n (symmetric; each entry computed once).
-   3 add, 1 mul, 0 div, 1 sin/cos, 0 sqrt; 4 temporaries. */
+   3 add, 1 mul, 0 div, 1 sin/cos, 0 sqrt; 2 temporaries. */
 void double_pendulum_mass_matrix(const double q[2], double M[4])
 {
     const double t0 = cos(q[1]);
-    const double t1 = 1.3333333333333333 + t0;
-    const double t2 = 0.33333333333333331 + t1;
-    const double t3 = 0.33333333333333331 + 0.5*t0;
-    M[0] = t2;
-    M[1] = t3;
-    M[2] = t3;
-    M[3] = 0.33333333333333331;
+    const double t1 = 0.3333333333333333 + 0.5*t0;
+    M[0] = 0.3333333333333333 + (1.3333333333333333 + t0);
+    M[1] = t1;
+    M[2] = t1;
+    M[3] = 0.3333333333333333;
 }
 
 /* N(q): generalized gravity forces.
-   5 add, 13 mul, 0 div, 4 sin/cos, 0 sqrt; 9 temporaries. */
+   5 add, 13 mul, 0 div, 4 sin/cos, 0 sqrt; 6 temporaries. */
 void double_pendulum_gravity(const double q[2], double N[2])
 {
     const double t0 = sin(q[0]);
     const double t1 = cos(q[0]);
     const double t2 = sin(q[1]);
     const double t3 = cos(q[1]);
-    const double t4 = -9.8100000000000005*t0*t3 - 9.8100000000000005*t1*t2;
-    const double t5 = 9.8100000000000005*t1*t3 - 9.8100000000000005*t0*t2;
-    const double t6 = t2*t5 + t3*t4;
-    const double t7 = -0.5*t4 - t6;
-    const double t8 = 4.9050000000000002*t0 + t7;
-    N[0] = t8;
+    const double t4 = -9.81*t0*t3 - 9.81*t1*t2;
+    const double t5 = 4.905*t0 + (-0.5*t4 - (t2*(9.81*t1*t3 - 9.81*t0*t2) + t3*t4));
+    N[0] = t5;
     N[1] = -0.5*t4;
 }
 
 /* b(q, qd) = C(q, qd) qd + N(q).
-   13 add, 21 mul, 0 div, 4 sin/cos, 0 sqrt; 23 temporaries. */
+   13 add, 21 mul, 0 div, 4 sin/cos, 0 sqrt; 11 temporaries. */
 void double_pendulum_bias(const double q[2], const double qd[2], double b[2])
 {
     const double t0 = sin(q[0]);
@@ -60,28 +55,16 @@ void double_pendulum_bias(const double q[2], const double qd[2], double b[2])
     const double t4 = qd[0]*t3;
     const double t5 = qd[0]*t2;
     const double t6 = qd[0] + qd[1];
-    const double t7 = -9.8100000000000005*t0*t3 - 9.8100000000000005*t1*t2;
-    const double t8 = 9.8100000000000005*t1*t3 - 9.8100000000000005*t0*t2;
-    const double t9 = qd[1]*t5;
-    const double t10 = qd[1]*t4;
-    const double t11 = t7 + t9;
-    const double t12 = t8 - t10;
-    const double t13 = -0.5*t6 - t4;
-    const double t14 = t5*t6;
-    const double t15 = t13*t6;
-    const double t16 = -t13*t5 - t4*t5;
-    const double t17 = t11 - t14;
-    const double t18 = t12 - t15;
-    const double t19 = t16 - 0.5*t11;
-    const double t20 = t17*t3 + t18*t2;
-    const double t21 = t19 - t20;
-    const double t22 = 4.9050000000000002*t0 + t21;
-    b[0] = t22;
-    b[1] = t19;
+    const double t7 = -9.81*t0*t3 - 9.81*t1*t2 + qd[1]*t5;
+    const double t8 = -0.5*t6 - t4;
+    const double t9 = -t8*t5 - t4*t5 - 0.5*t7;
+    const double t10 = (t7 - t5*t6)*t3 + (9.81*t1*t3 - 9.81*t0*t2 - qd[1]*t4 - t8*t6)*t2;
+    b[0] = 4.905*t0 + (t9 - t10);
+    b[1] = t9;
 }
 
 /* C(q, qd): Christoffel-consistent Coriolis matrix, row-major n x n.
-   15 add, 19 mul, 0 div, 2 sin/cos, 0 sqrt; 24 temporaries. */
+   15 add, 19 mul, 0 div, 2 sin/cos, 0 sqrt; 9 temporaries. */
 void double_pendulum_coriolis(const double q[2], const double qd[2], double C[4])
 {
     const double t0 = sin(q[1]);
@@ -91,31 +74,16 @@ void double_pendulum_coriolis(const double q[2], const double qd[2], double C[4]
     const double t4 = qd[0] + qd[1];
     const double t5 = -0.5*t4 - t2;
     const double t6 = qd[1]*t0;
-    const double t7 = qd[1]*t1;
-    const double t8 = -0.5 - t1;
-    const double t9 = t0*t4;
-    const double t10 = t4*t8;
-    const double t11 = -t0*t2 - t3*t8;
-    const double t12 = -t0*t5 - t1*t3;
-    const double t13 = -t3 - t9;
-    const double t14 = -t10 - t5;
-    const double t15 = t11 + t12;
-    const double t16 = t13 + t6;
-    const double t17 = t14 - t7;
-    const double t18 = t15 - 0.5*t6;
-    const double t19 = t0*t17 + t1*t16;
-    const double t20 = t18 - t19;
-    const double t21 = 0.5*t4 - t5;
-    const double t22 = t21 - t2;
-    const double t23 = t0*t22;
-    C[0] = 0.5*t20;
-    C[1] = -0.5*t23;
-    C[2] = 0.5*t18;
+    const double t7 = -0.5 - t1;
+    const double t8 = -t0*t2 - t3*t7 + (-t0*t5 - t1*t3) - 0.5*t6;
+    C[0] = 0.5*(t8 - (t0*(-t4*t7 - t5 - qd[1]*t1) + t1*(-t3 - t0*t4 + t6)));
+    C[1] = -0.5*(t0*(0.5*t4 - t5 - t2));
+    C[2] = 0.5*t8;
     C[3] = 0.0;
 }
 
 /* Cv = C(q, qd) v for a second vector v.
-   16 add, 23 mul, 0 div, 2 sin/cos, 0 sqrt; 30 temporaries. */
+   16 add, 23 mul, 0 div, 2 sin/cos, 0 sqrt; 14 temporaries. */
 void double_pendulum_coriolis_times(const double q[2], const double qd[2], const double v[2], double Cv[2])
 {
     const double t0 = sin(q[1]);
@@ -127,69 +95,38 @@ void double_pendulum_coriolis_times(const double q[2], const double qd[2], const
     const double t6 = t1*v[0];
     const double t7 = t0*v[0];
     const double t8 = v[0] + v[1];
-    const double t9 = t3*v[1];
-    const double t10 = t2*v[1];
-    const double t11 = qd[1]*t7;
-    const double t12 = qd[1]*t6;
-    const double t13 = t11 + t9;
-    const double t14 = -t10 - t12;
-    const double t15 = -0.5*t8 - t6;
-    const double t16 = t4*t7;
-    const double t17 = t15*t4;
-    const double t18 = -t15*t3 - t2*t7;
-    const double t19 = t3*t8;
-    const double t20 = t5*t8;
-    const double t21 = -t3*t6 - t5*t7;
-    const double t22 = -t16 - t19;
-    const double t23 = -t17 - t20;
-    const double t24 = t18 + t21;
-    const double t25 = t13 + t22;
-    const double t26 = t14 + t23;
-    const double t27 = t24 - 0.5*t13;
-    const double t28 = t0*t26 + t1*t25;
-    const double t29 = t27 - t28;
-    Cv[0] = 0.5*t29;
-    Cv[1] = 0.5*t27;
+    const double t9 = qd[1]*t7 + t3*v[1];
+    const double t10 = -0.5*t8 - t6;
+    const double t11 = -t10*t3 - t2*t7 + (-t3*t6 - t5*t7) - 0.5*t9;
+    const double t12 = t9 + (-t4*t7 - t3*t8);
+    const double t13 = -t2*v[1] - qd[1]*t6 + (-t10*t4 - t5*t8);
+    Cv[0] = 0.5*(t11 - (t0*t13 + t1*t12));
+    Cv[1] = 0.5*t11;
 }
 
 /* tau = M(q) qdd + C(q, qd) qd + N(q).
-   18 add, 23 mul, 0 div, 4 sin/cos, 0 sqrt; 28 temporaries. */
+   18 add, 23 mul, 0 div, 4 sin/cos, 0 sqrt; 13 temporaries. */
 void double_pendulum_inverse_dynamics(const double q[2], const double qd[2], const double qdd[2], double tau[2])
 {
     const double t0 = sin(q[0]);
     const double t1 = cos(q[0]);
     const double t2 = sin(q[1]);
     const double t3 = cos(q[1]);
-    const double t4 = 0.33333333333333331*qdd[0] + 4.9050000000000002*t0;
-    const double t5 = qd[0]*t3;
-    const double t6 = qd[0]*t2;
-    const double t7 = qd[0] + qd[1];
-    const double t8 = -9.8100000000000005*t0 - qdd[0];
-    const double t9 = t3*t8 - 9.8100000000000005*t1*t2;
-    const double t10 = 9.8100000000000005*t1*t3 + t2*t8;
-    const double t11 = qdd[0] + qdd[1];
-    const double t12 = qd[1]*t6;
-    const double t13 = qd[1]*t5;
-    const double t14 = t12 + t9;
-    const double t15 = t10 - t13;
-    const double t16 = -0.5*t7 - t5;
-    const double t17 = t6*t7;
-    const double t18 = t16*t7;
-    const double t19 = -t16*t6 - t5*t6;
-    const double t20 = t14 - 0.5*t11;
-    const double t21 = 0.33333333333333331*t11 - 0.5*t14;
-    const double t22 = t20 - t17;
-    const double t23 = t15 - t18;
-    const double t24 = t19 + t21;
-    const double t25 = t2*t23 + t22*t3;
-    const double t26 = t24 - t25;
-    const double t27 = t26 + t4;
-    tau[0] = t27;
-    tau[1] = t24;
+    const double t4 = qd[0]*t3;
+    const double t5 = qd[0]*t2;
+    const double t6 = qd[0] + qd[1];
+    const double t7 = -9.81*t0 - qdd[0];
+    const double t8 = qdd[0] + qdd[1];
+    const double t9 = qd[1]*t5 + (t3*t7 - 9.81*t1*t2);
+    const double t10 = -0.5*t6 - t4;
+    const double t11 = -t10*t5 - t4*t5 + (0.3333333333333333*t8 - 0.5*t9);
+    const double t12 = t2*(9.81*t1*t3 + t2*t7 - qd[1]*t4 - t10*t6) + (t9 - 0.5*t8 - t5*t6)*t3;
+    tau[0] = t11 - t12 + (0.3333333333333333*qdd[0] + 4.905*t0);
+    tau[1] = t11;
 }
 
 /* d(tau)/dq and d(tau)/dqd of inverse dynamics, row-major n x n each.
-   40 add, 49 mul, 0 div, 4 sin/cos, 0 sqrt; 56 temporaries. */
+   40 add, 49 mul, 0 div, 4 sin/cos, 0 sqrt; 23 temporaries. */
 void double_pendulum_inverse_dynamics_derivatives(const double q[2], const double qd[2], const double qdd[2], double dtau_dq[4], double dtau_dqd[4])
 {
     const double t0 = sin(q[0]);
@@ -199,67 +136,34 @@ void double_pendulum_inverse_dynamics_derivatives(const double q[2], const doubl
     const double t4 = qd[0]*t3;
     const double t5 = qd[0]*t2;
     const double t6 = qd[0] + qd[1];
-    const double t7 = -9.8100000000000005*t0 - qdd[0];
-    const double t8 = t3*t7 - 9.8100000000000005*t1*t2;
-    const double t9 = 9.8100000000000005*t1*t3 + t2*t7;
-    const double t10 = qdd[0] + qdd[1];
-    const double t11 = qd[1]*t5;
-    const double t12 = qd[1]*t4;
-    const double t13 = t11 + t8;
-    const double t14 = t9 - t12;
-    const double t15 = -0.5*t6 - t4;
-    const double t16 = t5*t6;
-    const double t17 = t15*t6;
-    const double t18 = t13 - 0.5*t10;
-    const double t19 = t18 - t16;
-    const double t20 = t14 - t17;
-    const double t21 = 9.8100000000000005*t0*t2 - 9.8100000000000005*t1*t3;
-    const double t22 = -9.8100000000000005*t0*t3 - 9.8100000000000005*t1*t2;
-    const double t23 = t2*t22 + t21*t3;
-    const double t24 = -0.5*t21 - t23;
-    const double t25 = 4.9050000000000002*t1 + t24;
-    const double t26 = qd[1]*t2;
-    const double t27 = qd[1]*t3;
-    const double t28 = -0.5 - t3;
-    const double t29 = t2*t6;
-    const double t30 = t28*t6;
-    const double t31 = -t2*t4 - t28*t5;
-    const double t32 = -t15*t2 - t3*t5;
-    const double t33 = -t29 - t5;
-    const double t34 = -t15 - t30;
-    const double t35 = t31 + t32;
-    const double t36 = t26 + t33;
-    const double t37 = t34 - t27;
-    const double t38 = t35 - 0.5*t26;
-    const double t39 = t2*t37 + t3*t36;
-    const double t40 = t38 - t39;
-    const double t41 = t12 - t9;
-    const double t42 = t4*t6;
-    const double t43 = -t4*t4 - t5*t5;
-    const double t44 = t5*t5 - t15*t4;
-    const double t45 = t43 + t44;
-    const double t46 = t41 - t42;
-    const double t47 = t13 - t16;
-    const double t48 = t45 - 0.5*t41;
-    const double t49 = t20 + t46;
-    const double t50 = t47 - t19;
-    const double t51 = t2*t50 + t3*t49;
-    const double t52 = t48 - t51;
-    const double t53 = 0.5*t6 - t15;
-    const double t54 = t53 - t4;
-    const double t55 = t2*t54;
-    dtau_dq[0] = t25;
-    dtau_dq[1] = t52;
-    dtau_dq[2] = -0.5*t21;
-    dtau_dq[3] = t48;
-    dtau_dqd[0] = t40;
-    dtau_dqd[1] = -t55;
-    dtau_dqd[2] = t38;
+    const double t7 = -9.81*t0 - qdd[0];
+    const double t8 = 9.81*t1*t3 + t2*t7;
+    const double t9 = qd[1]*t4;
+    const double t10 = qd[1]*t5 + (t3*t7 - 9.81*t1*t2);
+    const double t11 = -0.5*t6 - t4;
+    const double t12 = t5*t6;
+    const double t13 = 9.81*t0*t2 - 9.81*t1*t3;
+    const double t14 = 4.905*t1 + (-0.5*t13 - (t2*(-9.81*t0*t3 - 9.81*t1*t2) + t13*t3));
+    const double t15 = qd[1]*t2;
+    const double t16 = -0.5 - t3;
+    const double t17 = -t2*t4 - t16*t5 + (-t11*t2 - t3*t5) - 0.5*t15;
+    const double t18 = t17 - (t2*(-t11 - t16*t6 - qd[1]*t3) + t3*(t15 + (-t2*t6 - t5)));
+    const double t19 = t9 - t8;
+    const double t20 = -t4*t4 - t5*t5 + (t5*t5 - t11*t4) - 0.5*t19;
+    const double t21 = t8 - t9 - t11*t6 + (t19 - t4*t6);
+    const double t22 = t10 - t12 - (t10 - 0.5*(qdd[0] + qdd[1]) - t12);
+    dtau_dq[0] = t14;
+    dtau_dq[1] = t20 - (t2*t22 + t3*t21);
+    dtau_dq[2] = -0.5*t13;
+    dtau_dq[3] = t20;
+    dtau_dqd[0] = t18;
+    dtau_dqd[1] = -t2*(0.5*t6 - t11 - t4);
+    dtau_dqd[2] = t17;
     dtau_dqd[3] = 0.0;
 }
 
 /* qdd = M(q)^-1 (tau - b(q, qd)).
-   21 add, 30 mul, 1 div, 4 sin/cos, 0 sqrt; 33 temporaries. */
+   21 add, 30 mul, 1 div, 4 sin/cos, 0 sqrt; 15 temporaries. */
 void double_pendulum_forward_dynamics(const double q[2], const double qd[2], const double tau[2], double qdd[2])
 {
     const double t0 = sin(q[0]);
@@ -269,38 +173,20 @@ void double_pendulum_forward_dynamics(const double q[2], const double qd[2], con
     const double t4 = qd[0]*t3;
     const double t5 = qd[0]*t2;
     const double t6 = qd[0] + qd[1];
-    const double t7 = -9.8100000000000005*t0*t3 - 9.8100000000000005*t1*t2;
-    const double t8 = 9.8100000000000005*t1*t3 - 9.8100000000000005*t0*t2;
-    const double t9 = qd[1]*t5;
-    const double t10 = qd[1]*t4;
-    const double t11 = t7 + t9;
-    const double t12 = t8 - t10;
-    const double t13 = -0.5*t6 - t4;
-    const double t14 = t5*t6;
-    const double t15 = t13*t6;
-    const double t16 = -t13*t5 - t4*t5;
-    const double t17 = t11 - t14;
-    const double t18 = t12 - t15;
-    const double t19 = t16 - 0.5*t11;
-    const double t20 = t17*t3 + t18*t2;
-    const double t21 = t19 - t20;
-    const double t22 = 4.9050000000000002*t0 + t21;
-    const double t23 = 1.3333333333333333 + t3;
-    const double t24 = 0.33333333333333331 + t23;
-    const double t25 = 0.33333333333333331 + 0.5*t3;
-    const double t26 = tau[0] - t22;
-    const double t27 = tau[1] - t19;
-    const double t28 = t24 - 3.0*t25*t25;
-    const double t29 = 1.0/t28;
-    const double t30 = t26 - 3.0*t25*t27;
-    const double t31 = t29*t30;
-    const double t32 = 3.0*t27 - 3.0*t25*t31;
-    qdd[0] = t31;
-    qdd[1] = t32;
+    const double t7 = -9.81*t0*t3 - 9.81*t1*t2 + qd[1]*t5;
+    const double t8 = -0.5*t6 - t4;
+    const double t9 = -t8*t5 - t4*t5 - 0.5*t7;
+    const double t10 = (t7 - t5*t6)*t3 + (9.81*t1*t3 - 9.81*t0*t2 - qd[1]*t4 - t8*t6)*t2;
+    const double t11 = 0.3333333333333333 + 0.5*t3;
+    const double t12 = tau[1] - t9;
+    const double t13 = 1.0/(0.3333333333333333 + (1.3333333333333333 + t3) - 3.0*t11*t11);
+    const double t14 = t13*(tau[0] - (4.905*t0 + (t9 - t10)) - 3.0*t11*t12);
+    qdd[0] = t14;
+    qdd[1] = 3.0*t12 - 3.0*t11*t14;
 }
 
-/* Jacobians of x' = f(x) + g(x) tau, x = [q; qd]: dfdx (2n x 2n) and dfdu (2n x n), row-major.
-   65 add, 93 mul, 1 div, 4 sin/cos, 0 sqrt; 89 temporaries. */
+/* Jacobians of x' = f(x) + g(x) tau, x = [q; qd]: dfdx 2n x 2n and dfdu 2n x n, row-major.
+   65 add, 93 mul, 1 div, 4 sin/cos, 0 sqrt; 37 temporaries. */
 void double_pendulum_state_jacobians(const double q[2], const double qd[2], const double tau[2], double dfdx[16], double dfdu[8])
 {
     const double t0 = sin(q[0]);
@@ -310,88 +196,36 @@ void double_pendulum_state_jacobians(const double q[2], const double qd[2], cons
     const double t4 = qd[0]*t3;
     const double t5 = qd[0]*t2;
     const double t6 = qd[0] + qd[1];
-    const double t7 = -9.8100000000000005*t0*t3 - 9.8100000000000005*t1*t2;
-    const double t8 = 9.8100000000000005*t1*t3 - 9.8100000000000005*t0*t2;
-    const double t9 = qd[1]*t5;
-    const double t10 = qd[1]*t4;
-    const double t11 = t7 + t9;
-    const double t12 = t8 - t10;
-    const double t13 = -0.5*t6 - t4;
-    const double t14 = t5*t6;
-    const double t15 = t13*t6;
-    const double t16 = -t13*t5 - t4*t5;
-    const double t17 = t11 - t14;
-    const double t18 = t12 - t15;
-    const double t19 = t16 - 0.5*t11;
-    const double t20 = t17*t3 + t18*t2;
-    const double t21 = t19 - t20;
-    const double t22 = 4.9050000000000002*t0 + t21;
-    const double t23 = 1.3333333333333333 + t3;
-    const double t24 = 0.33333333333333331 + t23;
-    const double t25 = 0.33333333333333331 + 0.5*t3;
-    const double t26 = t24 - 3.0*t25*t25;
-    const double t27 = 1.0/t26;
-    const double t28 = tau[0] - t22;
-    const double t29 = tau[1] - t19;
-    const double t30 = t28 - 3.0*t25*t29;
-    const double t31 = t27*t30;
-    const double t32 = 3.0*t29 - 3.0*t25*t31;
-    const double t33 = -9.8100000000000005*t0 - t31;
-    const double t34 = t3*t33 - 9.8100000000000005*t1*t2;
-    const double t35 = 9.8100000000000005*t1*t3 + t2*t33;
-    const double t36 = t31 + t32;
-    const double t37 = t34 + t9;
-    const double t38 = t35 - t10;
-    const double t39 = t37 - 0.5*t36;
-    const double t40 = t39 - t14;
-    const double t41 = t38 - t15;
-    const double t42 = 9.8100000000000005*t0*t2 - 9.8100000000000005*t1*t3;
-    const double t43 = t2*t7 + t3*t42;
-    const double t44 = -0.5*t42 - t43;
-    const double t45 = 4.9050000000000002*t1 + t44;
-    const double t46 = qd[1]*t2;
-    const double t47 = qd[1]*t3;
-    const double t48 = -0.5 - t3;
-    const double t49 = t2*t6;
-    const double t50 = t48*t6;
-    const double t51 = -t2*t4 - t48*t5;
-    const double t52 = -t13*t2 - t3*t5;
-    const double t53 = -t49 - t5;
-    const double t54 = -t13 - t50;
-    const double t55 = t51 + t52;
-    const double t56 = t46 + t53;
-    const double t57 = t54 - t47;
-    const double t58 = t55 - 0.5*t46;
-    const double t59 = t2*t57 + t3*t56;
-    const double t60 = t58 - t59;
-    const double t61 = t10 - t35;
-    const double t62 = t4*t6;
-    const double t63 = -t4*t4 - t5*t5;
-    const double t64 = t5*t5 - t13*t4;
-    const double t65 = t63 + t64;
-    const double t66 = t61 - t62;
-    const double t67 = t37 - t14;
-    const double t68 = t65 - 0.5*t61;
-    const double t69 = t41 + t66;
-    const double t70 = t67 - t40;
-    const double t71 = t2*t70 + t3*t69;
-    const double t72 = t68 - t71;
-    const double t73 = 0.5*t6 - t13;
-    const double t74 = t73 - t4;
-    const double t75 = t2*t74;
-    const double t76 = -1.5*t25*t42 - t45;
-    const double t77 = t27*t76;
-    const double t78 = 1.5*t42 - 3.0*t25*t77;
-    const double t79 = 3.0*t25*t58 - t60;
-    const double t80 = t27*t79;
-    const double t81 = -3.0*t25*t80 - 3.0*t58;
-    const double t82 = t25*t27;
-    const double t83 = 3.0*t25*t68 - t72;
-    const double t84 = t27*t83;
-    const double t85 = -3.0*t25*t84 - 3.0*t68;
-    const double t86 = t27*t75;
-    const double t87 = t25*t86;
-    const double t88 = 3.0 + 9.0*t25*t82;
+    const double t7 = -9.81*t0*t3 - 9.81*t1*t2;
+    const double t8 = qd[1]*t5;
+    const double t9 = qd[1]*t4;
+    const double t10 = t7 + t8;
+    const double t11 = -0.5*t6 - t4;
+    const double t12 = t5*t6;
+    const double t13 = t11*t6;
+    const double t14 = -t11*t5 - t4*t5 - 0.5*t10;
+    const double t15 = t14 - ((t10 - t12)*t3 + (9.81*t1*t3 - 9.81*t0*t2 - t9 - t13)*t2);
+    const double t16 = 0.3333333333333333 + 0.5*t3;
+    const double t17 = 1.0/(0.3333333333333333 + (1.3333333333333333 + t3) - 3.0*t16*t16);
+    const double t18 = tau[1] - t14;
+    const double t19 = t17*(tau[0] - (4.905*t0 + t15) - 3.0*t16*t18);
+    const double t20 = -9.81*t0 - t19;
+    const double t21 = 9.81*t1*t3 + t2*t20;
+    const double t22 = t3*t20 - 9.81*t1*t2 + t8;
+    const double t23 = 9.81*t0*t2 - 9.81*t1*t3;
+    const double t24 = qd[1]*t2;
+    const double t25 = -0.5 - t3;
+    const double t26 = -t2*t4 - t25*t5 + (-t11*t2 - t3*t5) - 0.5*t24;
+    const double t27 = t26 - (t2*(-t11 - t25*t6 - qd[1]*t3) + t3*(t24 + (-t2*t6 - t5)));
+    const double t28 = t9 - t21;
+    const double t29 = -t4*t4 - t5*t5 + (t5*t5 - t11*t4) - 0.5*t28;
+    const double t30 = t22 - t12 - (t22 - 0.5*(t19 + (3.0*t18 - 3.0*t16*t19)) - t12);
+    const double t31 = t17*(-1.5*t16*t23 - (4.905*t1 + (-0.5*t23 - (t2*t7 + t3*t23))));
+    const double t32 = t17*(3.0*t16*t26 - t27);
+    const double t33 = t16*t17;
+    const double t34 = 3.0*t16*t29 - (t29 - (t2*t30 + t3*(t21 - t9 - t13 + (t28 - t4*t6))));
+    const double t35 = t17*t34;
+    const double t36 = t17*(t2*(0.5*t6 - t11 - t4));
     dfdx[0] = 0.0;
     dfdx[1] = 0.0;
     dfdx[2] = 1.0;
@@ -400,94 +234,67 @@ void double_pendulum_state_jacobians(const double q[2], const double qd[2], cons
     dfdx[5] = 0.0;
     dfdx[6] = 0.0;
     dfdx[7] = 1.0;
-    dfdx[8] = t77;
-    dfdx[9] = t84;
-    dfdx[10] = t80;
-    dfdx[11] = t86;
-    dfdx[12] = t78;
-    dfdx[13] = t85;
-    dfdx[14] = t81;
-    dfdx[15] = -3.0*t87;
+    dfdx[8] = t31;
+    dfdx[9] = t35;
+    dfdx[10] = t32;
+    dfdx[11] = t36;
+    dfdx[12] = 1.5*t23 - 3.0*t16*t31;
+    dfdx[13] = -3.0*t16*t35 - 3.0*t29;
+    dfdx[14] = -3.0*t16*t32 - 3.0*t26;
+    dfdx[15] = -3.0*(t16*t36);
     dfdu[0] = 0.0;
     dfdu[1] = 0.0;
     dfdu[2] = 0.0;
     dfdu[3] = 0.0;
-    dfdu[4] = t27;
-    dfdu[5] = -3.0*t82;
-    dfdu[6] = -3.0*t82;
-    dfdu[7] = t88;
+    dfdu[4] = t17;
+    dfdu[5] = -3.0*t33;
+    dfdu[6] = -3.0*t33;
+    dfdu[7] = 3.0 + 9.0*t16*t33;
 }
 
 /* M(q), C(q, qd) and N(q) together, sharing their common subexpressions.
-   23 add, 33 mul, 0 div, 4 sin/cos, 0 sqrt; 34 temporaries. */
+   23 add, 33 mul, 0 div, 4 sin/cos, 0 sqrt; 15 temporaries. */
 void double_pendulum_dynamics_terms(const double q[2], const double qd[2], double M[4], double C[4], double N[2])
 {
     const double t0 = sin(q[0]);
     const double t1 = cos(q[0]);
     const double t2 = sin(q[1]);
     const double t3 = cos(q[1]);
-    const double t4 = -9.8100000000000005*t0*t3 - 9.8100000000000005*t1*t2;
-    const double t5 = 9.8100000000000005*t1*t3 - 9.8100000000000005*t0*t2;
-    const double t6 = t2*t5 + t3*t4;
-    const double t7 = -0.5*t4 - t6;
-    const double t8 = 4.9050000000000002*t0 + t7;
-    const double t9 = qd[0]*t3;
-    const double t10 = qd[0]*t2;
-    const double t11 = qd[0] + qd[1];
-    const double t12 = -0.5*t11 - t9;
-    const double t13 = qd[1]*t2;
-    const double t14 = qd[1]*t3;
-    const double t15 = -0.5 - t3;
-    const double t16 = 0.33333333333333331 + 0.5*t3;
-    const double t17 = t11*t2;
-    const double t18 = t11*t15;
-    const double t19 = -t10*t15 - t2*t9;
-    const double t20 = -t10*t3 - t12*t2;
-    const double t21 = -t10 - t17;
-    const double t22 = -t12 - t18;
-    const double t23 = t19 + t20;
-    const double t24 = t13 + t21;
-    const double t25 = t22 - t14;
-    const double t26 = t23 - 0.5*t13;
-    const double t27 = t2*t25 + t24*t3;
-    const double t28 = t26 - t27;
-    const double t29 = 0.5*t11 - t12;
-    const double t30 = t29 - t9;
-    const double t31 = t2*t30;
-    const double t32 = 1.3333333333333333 + t3;
-    const double t33 = 0.33333333333333331 + t32;
-    N[0] = t8;
-    N[1] = -0.5*t4;
-    C[0] = 0.5*t28;
-    C[1] = -0.5*t31;
-    C[2] = 0.5*t26;
-    C[3] = 0.0;
-    M[0] = t33;
-    M[1] = t16;
-    M[2] = t16;
-    M[3] = 0.33333333333333331;
-}
-
-/* Kinetic and potential energy: energy[0] = 1/2 qd^T M qd, energy[1] = -sum m g . c.
-   9 add, 16 mul, 0 div, 4 sin/cos, 0 sqrt; 15 temporaries. */
-void double_pendulum_energy(const double q[2], const double qd[2], double energy[2])
-{
-    const double t0 = sin(q[0]);
-    const double t1 = cos(q[0]);
-    const double t2 = sin(q[1]);
-    const double t3 = cos(q[1]);
-    const double t4 = t1*t3 - t0*t2;
-    const double t5 = qd[0]*qd[0];
+    const double t4 = -9.81*t0*t3 - 9.81*t1*t2;
+    const double t5 = 4.905*t0 + (-0.5*t4 - (t2*(9.81*t1*t3 - 9.81*t0*t2) + t3*t4));
     const double t6 = qd[0]*t3;
     const double t7 = qd[0]*t2;
     const double t8 = qd[0] + qd[1];
     const double t9 = -0.5*t8 - t6;
-    const double t10 = 0.33333333333333331*t8 + 0.5*t6;
-    const double t11 = t10*t8 + t7*t7 - t6*t9;
-    const double t12 = 0.16666666666666666*t5 + 0.5*t11;
-    const double t13 = -0.5*t4 - t1;
-    const double t14 = 9.8100000000000005*t13 - 4.9050000000000002*t1;
-    energy[0] = t12;
-    energy[1] = t14;
+    const double t10 = qd[1]*t2;
+    const double t11 = -0.5 - t3;
+    const double t12 = 0.3333333333333333 + 0.5*t3;
+    const double t13 = -t7*t11 - t2*t6 + (-t7*t3 - t9*t2) - 0.5*t10;
+    const double t14 = t13 - (t2*(-t9 - t8*t11 - qd[1]*t3) + (t10 + (-t7 - t8*t2))*t3);
+    N[0] = t5;
+    N[1] = -0.5*t4;
+    C[0] = 0.5*t14;
+    C[1] = -0.5*(t2*(0.5*t8 - t9 - t6));
+    C[2] = 0.5*t13;
+    C[3] = 0.0;
+    M[0] = 0.3333333333333333 + (1.3333333333333333 + t3);
+    M[1] = t12;
+    M[2] = t12;
+    M[3] = 0.3333333333333333;
+}
+
+/* Kinetic and potential energy: energy[0] = 1/2 qd^T M qd, energy[1] = -sum m g . c.
+   9 add, 16 mul, 0 div, 4 sin/cos, 0 sqrt; 7 temporaries. */
+void double_pendulum_energy(const double q[2], const double qd[2], double energy[2])
+{
+    const double t0 = cos(q[0]);
+    const double t1 = sin(q[1]);
+    const double t2 = cos(q[1]);
+    const double t3 = qd[0]*t2;
+    const double t4 = qd[0]*t1;
+    const double t5 = qd[0] + qd[1];
+    const double t6 = (0.3333333333333333*t5 + 0.5*t3)*t5 + t4*t4 - t3*(-0.5*t5 - t3);
+    energy[0] = 0.16666666666666666*(qd[0]*qd[0]) + 0.5*t6;
+    energy[1] = 9.81*(-0.5*(t0*t2 - sin(q[0])*t1) - t0) - 4.905*t0;
 }
 

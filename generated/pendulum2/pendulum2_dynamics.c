@@ -19,38 +19,33 @@
 #include <math.h>
 
 /* M(q): mass matrix, row-major n x n (symmetric; each entry computed once).
-   3 add, 2 mul, 0 div, 1 sin/cos, 0 sqrt; 4 temporaries. */
+   3 add, 2 mul, 0 div, 1 sin/cos, 0 sqrt; 2 temporaries. */
 void pendulum2_mass_matrix(const double q[2], double M[4])
 {
     const double t0 = cos(q[1]);
-    const double t1 = 0.0050000000000000001*t0 + 0.0070833333333333356;
-    const double t2 = 0.0020833333333333355 + t1;
-    const double t3 = 0.0020833333333333355 + 0.0025000000000000001*t0;
-    M[0] = t2;
-    M[1] = t3;
-    M[2] = t3;
+    const double t1 = 0.0020833333333333355 + 0.0025*t0;
+    M[0] = 0.0020833333333333355 + (0.005*t0 + 0.007083333333333336);
+    M[1] = t1;
+    M[2] = t1;
     M[3] = 0.0020833333333333355;
 }
 
 /* N(q): generalized gravity forces.
-   5 add, 16 mul, 0 div, 4 sin/cos, 0 sqrt; 9 temporaries. */
+   5 add, 16 mul, 0 div, 4 sin/cos, 0 sqrt; 6 temporaries. */
 void pendulum2_gravity(const double q[2], double N[2])
 {
     const double t0 = sin(q[0]);
     const double t1 = cos(q[0]);
     const double t2 = sin(q[1]);
     const double t3 = cos(q[1]);
-    const double t4 = 9.8100000000000005*t0*t3 + 9.8100000000000005*t1*t2;
-    const double t5 = 9.8100000000000005*t1*t3 - 9.8100000000000005*t0*t2;
-    const double t6 = 0.5*t3*t4 - 0.5*t2*t5;
-    const double t7 = 0.025000000000000001*t4 + 0.10000000000000001*t6;
-    const double t8 = 0.24525*t0 + t7;
-    N[0] = t8;
-    N[1] = 0.025000000000000001*t4;
+    const double t4 = 9.81*t0*t3 + 9.81*t1*t2;
+    const double t5 = 0.025*t4 + 0.1*(0.5*t3*t4 - 0.5*t2*(9.81*t1*t3 - 9.81*t0*t2));
+    N[0] = 0.24525*t0 + t5;
+    N[1] = 0.025*t4;
 }
 
 /* b(q, qd) = C(q, qd) qd + N(q).
-   13 add, 30 mul, 0 div, 4 sin/cos, 0 sqrt; 23 temporaries. */
+   13 add, 30 mul, 0 div, 4 sin/cos, 0 sqrt; 12 temporaries. */
 void pendulum2_bias(const double q[2], const double qd[2], double b[2])
 {
     const double t0 = sin(q[0]);
@@ -60,28 +55,17 @@ void pendulum2_bias(const double q[2], const double qd[2], double b[2])
     const double t4 = qd[0]*t3;
     const double t5 = qd[0]*t2;
     const double t6 = qd[0] + qd[1];
-    const double t7 = 9.8100000000000005*t0*t3 + 9.8100000000000005*t1*t2;
-    const double t8 = 9.8100000000000005*t1*t3 - 9.8100000000000005*t0*t2;
-    const double t9 = qd[1]*t5;
-    const double t10 = qd[1]*t4;
-    const double t11 = t7 - 0.10000000000000001*t9;
-    const double t12 = t8 - 0.10000000000000001*t10;
-    const double t13 = 0.025000000000000001*t6 + 0.050000000000000003*t4;
-    const double t14 = t5*t6;
-    const double t15 = t13*t6;
-    const double t16 = 0.10000000000000001*t13*t5 - 0.0050000000000000001*t4*t5;
-    const double t17 = 0.050000000000000003*t14 + 0.5*t11;
-    const double t18 = 0.5*t12 + t15;
-    const double t19 = 0.025000000000000001*t11 + t16;
-    const double t20 = t17*t3 - t18*t2;
-    const double t21 = 0.10000000000000001*t20 + t19;
-    const double t22 = 0.24525*t0 + t21;
-    b[0] = t22;
-    b[1] = t19;
+    const double t7 = 9.81*t0*t3 + 9.81*t1*t2 - 0.1*(qd[1]*t5);
+    const double t8 = 0.025*t6 + 0.05*t4;
+    const double t9 = 0.025*t7 + (0.1*t8*t5 - 0.005*t4*t5);
+    const double t10 = 0.05*(t5*t6) + 0.5*t7;
+    const double t11 = 0.5*(9.81*t1*t3 - 9.81*t0*t2 - 0.1*(qd[1]*t4)) + t8*t6;
+    b[0] = 0.24525*t0 + (0.1*(t10*t3 - t11*t2) + t9);
+    b[1] = t9;
 }
 
 /* C(q, qd): Christoffel-consistent Coriolis matrix, row-major n x n.
-   15 add, 31 mul, 0 div, 2 sin/cos, 0 sqrt; 24 temporaries. */
+   15 add, 31 mul, 0 div, 2 sin/cos, 0 sqrt; 11 temporaries. */
 void pendulum2_coriolis(const double q[2], const double qd[2], double C[4])
 {
     const double t0 = sin(q[1]);
@@ -89,33 +73,20 @@ void pendulum2_coriolis(const double q[2], const double qd[2], double C[4])
     const double t2 = qd[0]*t1;
     const double t3 = qd[0]*t0;
     const double t4 = qd[0] + qd[1];
-    const double t5 = 0.025000000000000001*t4 + 0.050000000000000003*t2;
+    const double t5 = 0.025*t4 + 0.05*t2;
     const double t6 = qd[1]*t0;
-    const double t7 = qd[1]*t1;
-    const double t8 = 0.025000000000000001 + 0.050000000000000003*t1;
-    const double t9 = t0*t4;
-    const double t10 = t4*t8;
-    const double t11 = 0.10000000000000001*t3*t8 - 0.0050000000000000001*t0*t2;
-    const double t12 = 0.10000000000000001*t0*t5 - 0.0050000000000000001*t1*t3;
-    const double t13 = 0.050000000000000003*t3 + 0.050000000000000003*t9;
-    const double t14 = t10 + t5;
-    const double t15 = t11 + t12;
-    const double t16 = t13 - 0.050000000000000003*t6;
-    const double t17 = t14 - 0.050000000000000003*t7;
-    const double t18 = t15 - 0.0025000000000000001*t6;
-    const double t19 = t1*t16 - t0*t17;
-    const double t20 = 0.10000000000000001*t19 + t18;
-    const double t21 = 0.025000000000000001*t4 + t5;
-    const double t22 = t21 - 0.050000000000000003*t2;
-    const double t23 = t0*t22;
-    C[0] = 0.5*t20;
-    C[1] = -0.050000000000000003*t23;
-    C[2] = 0.5*t18;
+    const double t7 = 0.025 + 0.05*t1;
+    const double t8 = 0.1*t3*t7 - 0.005*t0*t2 + (0.1*t0*t5 - 0.005*t1*t3) - 0.0025*t6;
+    const double t9 = 0.05*t3 + 0.05*(t0*t4) - 0.05*t6;
+    const double t10 = t4*t7 + t5 - 0.05*(qd[1]*t1);
+    C[0] = 0.5*(0.1*(t1*t9 - t0*t10) + t8);
+    C[1] = -0.05*(t0*(0.025*t4 + t5 - 0.05*t2));
+    C[2] = 0.5*t8;
     C[3] = 0.0;
 }
 
 /* Cv = C(q, qd) v for a second vector v.
-   16 add, 38 mul, 0 div, 2 sin/cos, 0 sqrt; 30 temporaries. */
+   16 add, 38 mul, 0 div, 2 sin/cos, 0 sqrt; 14 temporaries. */
 void pendulum2_coriolis_times(const double q[2], const double qd[2], const double v[2], double Cv[2])
 {
     const double t0 = sin(q[1]);
@@ -123,73 +94,45 @@ void pendulum2_coriolis_times(const double q[2], const double qd[2], const doubl
     const double t2 = qd[0]*t1;
     const double t3 = qd[0]*t0;
     const double t4 = qd[0] + qd[1];
-    const double t5 = 0.025000000000000001*t4 + 0.050000000000000003*t2;
+    const double t5 = 0.025*t4 + 0.05*t2;
     const double t6 = t1*v[0];
     const double t7 = t0*v[0];
     const double t8 = v[0] + v[1];
-    const double t9 = t3*v[1];
-    const double t10 = t2*v[1];
-    const double t11 = qd[1]*t7;
-    const double t12 = qd[1]*t6;
-    const double t13 = -0.10000000000000001*t11 - 0.10000000000000001*t9;
-    const double t14 = -0.10000000000000001*t10 - 0.10000000000000001*t12;
-    const double t15 = 0.025000000000000001*t8 + 0.050000000000000003*t6;
-    const double t16 = t4*t7;
-    const double t17 = t15*t4;
-    const double t18 = 0.10000000000000001*t15*t3 - 0.0050000000000000001*t2*t7;
-    const double t19 = t3*t8;
-    const double t20 = t5*t8;
-    const double t21 = 0.10000000000000001*t5*t7 - 0.0050000000000000001*t3*t6;
-    const double t22 = 0.050000000000000003*t16 + 0.050000000000000003*t19;
-    const double t23 = t17 + t20;
-    const double t24 = t18 + t21;
-    const double t25 = 0.5*t13 + t22;
-    const double t26 = 0.5*t14 + t23;
-    const double t27 = 0.025000000000000001*t13 + t24;
-    const double t28 = t1*t25 - t0*t26;
-    const double t29 = 0.10000000000000001*t28 + t27;
-    Cv[0] = 0.5*t29;
-    Cv[1] = 0.5*t27;
+    const double t9 = -0.1*(qd[1]*t7) - 0.1*(t3*v[1]);
+    const double t10 = 0.025*t8 + 0.05*t6;
+    const double t11 = 0.025*t9 + (0.1*t10*t3 - 0.005*t2*t7 + (0.1*t5*t7 - 0.005*t3*t6));
+    const double t12 = 0.5*t9 + (0.05*(t4*t7) + 0.05*(t3*t8));
+    const double t13 = 0.5*(-0.1*(t2*v[1]) - 0.1*(qd[1]*t6)) + (t10*t4 + t5*t8);
+    Cv[0] = 0.5*(0.1*(t1*t12 - t0*t13) + t11);
+    Cv[1] = 0.5*t11;
 }
 
 /* tau = M(q) qdd + C(q, qd) qd + N(q).
-   18 add, 33 mul, 0 div, 4 sin/cos, 0 sqrt; 28 temporaries. */
+   18 add, 33 mul, 0 div, 4 sin/cos, 0 sqrt; 16 temporaries. */
 void pendulum2_inverse_dynamics(const double q[2], const double qd[2], const double qdd[2], double tau[2])
 {
     const double t0 = sin(q[0]);
     const double t1 = cos(q[0]);
     const double t2 = sin(q[1]);
     const double t3 = cos(q[1]);
-    const double t4 = 0.0020833333333333355*qdd[0] + 0.24525*t0;
-    const double t5 = qd[0]*t3;
-    const double t6 = qd[0]*t2;
-    const double t7 = qd[0] + qd[1];
-    const double t8 = 0.10000000000000001*qdd[0] + 9.8100000000000005*t0;
-    const double t9 = 9.8100000000000005*t1*t2 + t3*t8;
-    const double t10 = 9.8100000000000005*t1*t3 - t2*t8;
-    const double t11 = qdd[0] + qdd[1];
-    const double t12 = qd[1]*t6;
-    const double t13 = qd[1]*t5;
-    const double t14 = t9 - 0.10000000000000001*t12;
-    const double t15 = t10 - 0.10000000000000001*t13;
-    const double t16 = 0.025000000000000001*t7 + 0.050000000000000003*t5;
-    const double t17 = t6*t7;
-    const double t18 = t16*t7;
-    const double t19 = 0.10000000000000001*t16*t6 - 0.0050000000000000001*t5*t6;
-    const double t20 = 0.025000000000000001*t11 + 0.5*t14;
-    const double t21 = 0.0020833333333333355*t11 + 0.025000000000000001*t14;
-    const double t22 = 0.050000000000000003*t17 + t20;
-    const double t23 = 0.5*t15 + t18;
-    const double t24 = t19 + t21;
-    const double t25 = t22*t3 - t2*t23;
-    const double t26 = 0.10000000000000001*t25 + t24;
-    const double t27 = t26 + t4;
-    tau[0] = t27;
-    tau[1] = t24;
+    const double t4 = qd[0]*t3;
+    const double t5 = qd[0]*t2;
+    const double t6 = qd[0] + qd[1];
+    const double t7 = 0.1*qdd[0] + 9.81*t0;
+    const double t8 = qdd[0] + qdd[1];
+    const double t9 = 9.81*t1*t2 + t3*t7 - 0.1*(qd[1]*t5);
+    const double t10 = 0.025*t6 + 0.05*t4;
+    const double t11 = 0.1*t10*t5 - 0.005*t4*t5 + (0.0020833333333333355*t8 + 0.025*t9);
+    const double t12 = 0.05*(t5*t6) + (0.025*t8 + 0.5*t9);
+    const double t13 = 0.5*(9.81*t1*t3 - t2*t7 - 0.1*(qd[1]*t4)) + t10*t6;
+    const double t14 = 0.0020833333333333355*qdd[0] + 0.24525*t0;
+    const double t15 = 0.1*(t12*t3 - t2*t13) + t11;
+    tau[0] = t15 + t14;
+    tau[1] = t11;
 }
 
 /* d(tau)/dq and d(tau)/dqd of inverse dynamics, row-major n x n each.
-   40 add, 81 mul, 0 div, 4 sin/cos, 0 sqrt; 56 temporaries. */
+   40 add, 81 mul, 0 div, 4 sin/cos, 0 sqrt; 24 temporaries. */
 void pendulum2_inverse_dynamics_derivatives(const double q[2], const double qd[2], const double qdd[2], double dtau_dq[4], double dtau_dqd[4])
 {
     const double t0 = sin(q[0]);
@@ -199,67 +142,35 @@ void pendulum2_inverse_dynamics_derivatives(const double q[2], const double qd[2
     const double t4 = qd[0]*t3;
     const double t5 = qd[0]*t2;
     const double t6 = qd[0] + qd[1];
-    const double t7 = 0.10000000000000001*qdd[0] + 9.8100000000000005*t0;
-    const double t8 = 9.8100000000000005*t1*t2 + t3*t7;
-    const double t9 = 9.8100000000000005*t1*t3 - t2*t7;
-    const double t10 = qdd[0] + qdd[1];
-    const double t11 = qd[1]*t5;
-    const double t12 = qd[1]*t4;
-    const double t13 = t8 - 0.10000000000000001*t11;
-    const double t14 = t9 - 0.10000000000000001*t12;
-    const double t15 = 0.025000000000000001*t6 + 0.050000000000000003*t4;
-    const double t16 = t5*t6;
-    const double t17 = t15*t6;
-    const double t18 = 0.025000000000000001*t10 + 0.5*t13;
-    const double t19 = 0.050000000000000003*t16 + t18;
-    const double t20 = 0.5*t14 + t17;
-    const double t21 = 9.8100000000000005*t1*t3 - 9.8100000000000005*t0*t2;
-    const double t22 = -9.8100000000000005*t0*t3 - 9.8100000000000005*t1*t2;
-    const double t23 = 0.5*t21*t3 - 0.5*t2*t22;
-    const double t24 = 0.025000000000000001*t21 + 0.10000000000000001*t23;
-    const double t25 = 0.24525*t1 + t24;
-    const double t26 = qd[1]*t2;
-    const double t27 = qd[1]*t3;
-    const double t28 = 0.025000000000000001 + 0.050000000000000003*t3;
-    const double t29 = t2*t6;
-    const double t30 = t28*t6;
-    const double t31 = 0.10000000000000001*t28*t5 - 0.0050000000000000001*t2*t4;
-    const double t32 = 0.10000000000000001*t15*t2 - 0.0050000000000000001*t3*t5;
-    const double t33 = 0.050000000000000003*t29 + 0.050000000000000003*t5;
-    const double t34 = t15 + t30;
-    const double t35 = t31 + t32;
-    const double t36 = t33 - 0.050000000000000003*t26;
-    const double t37 = t34 - 0.050000000000000003*t27;
-    const double t38 = t35 - 0.0025000000000000001*t26;
-    const double t39 = t3*t36 - t2*t37;
-    const double t40 = 0.10000000000000001*t39 + t38;
-    const double t41 = 0.10000000000000001*t11 - t8;
-    const double t42 = t4*t6;
-    const double t43 = -0.0050000000000000001*t4*t4 - 0.0050000000000000001*t5*t5;
-    const double t44 = 0.0050000000000000001*t5*t5 + 0.10000000000000001*t15*t4;
-    const double t45 = t43 + t44;
-    const double t46 = 0.050000000000000003*t42 + 0.5*t14;
-    const double t47 = 0.5*t41 - 0.050000000000000003*t16;
-    const double t48 = 0.025000000000000001*t14 + t45;
-    const double t49 = t46 - t20;
-    const double t50 = t19 + t47;
-    const double t51 = t3*t49 - t2*t50;
-    const double t52 = 0.10000000000000001*t51 + t48;
-    const double t53 = 0.025000000000000001*t6 + t15;
-    const double t54 = t53 - 0.050000000000000003*t4;
-    const double t55 = t2*t54;
-    dtau_dq[0] = t25;
-    dtau_dq[1] = t52;
-    dtau_dq[2] = 0.025000000000000001*t21;
-    dtau_dq[3] = t48;
-    dtau_dqd[0] = t40;
-    dtau_dqd[1] = -0.10000000000000001*t55;
-    dtau_dqd[2] = t38;
+    const double t7 = 0.1*qdd[0] + 9.81*t0;
+    const double t8 = 9.81*t1*t2 + t3*t7;
+    const double t9 = qd[1]*t5;
+    const double t10 = 9.81*t1*t3 - t2*t7 - 0.1*(qd[1]*t4);
+    const double t11 = 0.025*t6 + 0.05*t4;
+    const double t12 = t5*t6;
+    const double t13 = 9.81*t1*t3 - 9.81*t0*t2;
+    const double t14 = 0.025*t13 + 0.1*(0.5*t13*t3 - 0.5*t2*(-9.81*t0*t3 - 9.81*t1*t2));
+    const double t15 = qd[1]*t2;
+    const double t16 = 0.025 + 0.05*t3;
+    const double t17 = 0.1*t16*t5 - 0.005*t2*t4 + (0.1*t11*t2 - 0.005*t3*t5) - 0.0025*t15;
+    const double t18 = 0.05*(t2*t6) + 0.05*t5 - 0.05*t15;
+    const double t19 = t11 + t16*t6 - 0.05*(qd[1]*t3);
+    const double t20 = 0.025*t10 + (-0.005*t4*t4 - 0.005*t5*t5 + (0.005*t5*t5 + 0.1*t11*t4));
+    const double t21 = 0.05*t12 + (0.025*(qdd[0] + qdd[1]) + 0.5*(t8 - 0.1*t9));
+    const double t22 = 0.5*(0.1*t9 - t8) - 0.05*t12;
+    const double t23 = t3*(0.05*(t4*t6) + 0.5*t10 - (0.5*t10 + t11*t6)) - t2*(t21 + t22);
+    dtau_dq[0] = 0.24525*t1 + t14;
+    dtau_dq[1] = 0.1*t23 + t20;
+    dtau_dq[2] = 0.025*t13;
+    dtau_dq[3] = t20;
+    dtau_dqd[0] = 0.1*(t3*t18 - t2*t19) + t17;
+    dtau_dqd[1] = -0.1*(t2*(0.025*t6 + t11 - 0.05*t4));
+    dtau_dqd[2] = t17;
     dtau_dqd[3] = 0.0;
 }
 
 /* qdd = M(q)^-1 (tau - b(q, qd)).
-   21 add, 40 mul, 1 div, 4 sin/cos, 0 sqrt; 33 temporaries. */
+   21 add, 40 mul, 1 div, 4 sin/cos, 0 sqrt; 19 temporaries. */
 void pendulum2_forward_dynamics(const double q[2], const double qd[2], const double tau[2], double qdd[2])
 {
     const double t0 = sin(q[0]);
@@ -269,38 +180,24 @@ void pendulum2_forward_dynamics(const double q[2], const double qd[2], const dou
     const double t4 = qd[0]*t3;
     const double t5 = qd[0]*t2;
     const double t6 = qd[0] + qd[1];
-    const double t7 = 9.8100000000000005*t0*t3 + 9.8100000000000005*t1*t2;
-    const double t8 = 9.8100000000000005*t1*t3 - 9.8100000000000005*t0*t2;
-    const double t9 = qd[1]*t5;
-    const double t10 = qd[1]*t4;
-    const double t11 = t7 - 0.10000000000000001*t9;
-    const double t12 = t8 - 0.10000000000000001*t10;
-    const double t13 = 0.025000000000000001*t6 + 0.050000000000000003*t4;
-    const double t14 = t5*t6;
-    const double t15 = t13*t6;
-    const double t16 = 0.10000000000000001*t13*t5 - 0.0050000000000000001*t4*t5;
-    const double t17 = 0.050000000000000003*t14 + 0.5*t11;
-    const double t18 = 0.5*t12 + t15;
-    const double t19 = 0.025000000000000001*t11 + t16;
-    const double t20 = t17*t3 - t18*t2;
-    const double t21 = 0.10000000000000001*t20 + t19;
-    const double t22 = 0.24525*t0 + t21;
-    const double t23 = 0.0050000000000000001*t3 + 0.0070833333333333356;
-    const double t24 = 0.0020833333333333355 + t23;
-    const double t25 = 0.0020833333333333355 + 0.0025000000000000001*t3;
-    const double t26 = tau[0] - t22;
-    const double t27 = tau[1] - t19;
-    const double t28 = t24 - 479.99999999999949*t25*t25;
-    const double t29 = 1.0/t28;
-    const double t30 = t26 - 479.99999999999949*t25*t27;
-    const double t31 = t29*t30;
-    const double t32 = 479.99999999999949*t27 - 479.99999999999949*t25*t31;
-    qdd[0] = t31;
-    qdd[1] = t32;
+    const double t7 = 9.81*t0*t3 + 9.81*t1*t2 - 0.1*(qd[1]*t5);
+    const double t8 = 0.025*t6 + 0.05*t4;
+    const double t9 = 0.025*t7 + (0.1*t8*t5 - 0.005*t4*t5);
+    const double t10 = 0.05*(t5*t6) + 0.5*t7;
+    const double t11 = 0.5*(9.81*t1*t3 - 9.81*t0*t2 - 0.1*(qd[1]*t4)) + t8*t6;
+    const double t12 = 0.0020833333333333355 + 0.0025*t3;
+    const double t13 = tau[1] - t9;
+    const double t14 = 0.0020833333333333355 + (0.005*t3 + 0.007083333333333336);
+    const double t15 = tau[0] - (0.24525*t0 + (0.1*(t10*t3 - t11*t2) + t9));
+    const double t16 = 1.0/(t14 - 479.9999999999995*t12*t12);
+    const double t17 = t15 - 479.9999999999995*t12*t13;
+    const double t18 = t16*t17;
+    qdd[0] = t18;
+    qdd[1] = 479.9999999999995*t13 - 479.9999999999995*t12*t18;
 }
 
-/* Jacobians of x' = f(x) + g(x) tau, x = [q; qd]: dfdx (2n x 2n) and dfdu (2n x n), row-major.
-   65 add, 134 mul, 1 div, 4 sin/cos, 0 sqrt; 89 temporaries. */
+/* Jacobians of x' = f(x) + g(x) tau, x = [q; qd]: dfdx 2n x 2n and dfdu 2n x n, row-major.
+   65 add, 134 mul, 1 div, 4 sin/cos, 0 sqrt; 40 temporaries. */
 void pendulum2_state_jacobians(const double q[2], const double qd[2], const double tau[2], double dfdx[16], double dfdu[8])
 {
     const double t0 = sin(q[0]);
@@ -310,88 +207,39 @@ void pendulum2_state_jacobians(const double q[2], const double qd[2], const doub
     const double t4 = qd[0]*t3;
     const double t5 = qd[0]*t2;
     const double t6 = qd[0] + qd[1];
-    const double t7 = 9.8100000000000005*t0*t3 + 9.8100000000000005*t1*t2;
-    const double t8 = 9.8100000000000005*t1*t3 - 9.8100000000000005*t0*t2;
-    const double t9 = qd[1]*t5;
-    const double t10 = qd[1]*t4;
-    const double t11 = t7 - 0.10000000000000001*t9;
-    const double t12 = t8 - 0.10000000000000001*t10;
-    const double t13 = 0.025000000000000001*t6 + 0.050000000000000003*t4;
-    const double t14 = t5*t6;
-    const double t15 = t13*t6;
-    const double t16 = 0.10000000000000001*t13*t5 - 0.0050000000000000001*t4*t5;
-    const double t17 = 0.050000000000000003*t14 + 0.5*t11;
-    const double t18 = 0.5*t12 + t15;
-    const double t19 = 0.025000000000000001*t11 + t16;
-    const double t20 = t17*t3 - t18*t2;
-    const double t21 = 0.10000000000000001*t20 + t19;
-    const double t22 = 0.24525*t0 + t21;
-    const double t23 = 0.0050000000000000001*t3 + 0.0070833333333333356;
-    const double t24 = 0.0020833333333333355 + t23;
-    const double t25 = 0.0020833333333333355 + 0.0025000000000000001*t3;
-    const double t26 = t24 - 479.99999999999949*t25*t25;
-    const double t27 = 1.0/t26;
-    const double t28 = tau[0] - t22;
-    const double t29 = tau[1] - t19;
-    const double t30 = t28 - 479.99999999999949*t25*t29;
-    const double t31 = t27*t30;
-    const double t32 = 479.99999999999949*t29 - 479.99999999999949*t25*t31;
-    const double t33 = 0.10000000000000001*t31 + 9.8100000000000005*t0;
-    const double t34 = 9.8100000000000005*t1*t2 + t3*t33;
-    const double t35 = 9.8100000000000005*t1*t3 - t2*t33;
-    const double t36 = t31 + t32;
-    const double t37 = t34 - 0.10000000000000001*t9;
-    const double t38 = t35 - 0.10000000000000001*t10;
-    const double t39 = 0.025000000000000001*t36 + 0.5*t37;
-    const double t40 = 0.050000000000000003*t14 + t39;
-    const double t41 = 0.5*t38 + t15;
-    const double t42 = -9.8100000000000005*t0*t3 - 9.8100000000000005*t1*t2;
-    const double t43 = 0.5*t3*t8 - 0.5*t2*t42;
-    const double t44 = 0.025000000000000001*t8 + 0.10000000000000001*t43;
-    const double t45 = 0.24525*t1 + t44;
-    const double t46 = qd[1]*t2;
-    const double t47 = qd[1]*t3;
-    const double t48 = 0.025000000000000001 + 0.050000000000000003*t3;
-    const double t49 = t2*t6;
-    const double t50 = t48*t6;
-    const double t51 = 0.10000000000000001*t48*t5 - 0.0050000000000000001*t2*t4;
-    const double t52 = 0.10000000000000001*t13*t2 - 0.0050000000000000001*t3*t5;
-    const double t53 = 0.050000000000000003*t49 + 0.050000000000000003*t5;
-    const double t54 = t13 + t50;
-    const double t55 = t51 + t52;
-    const double t56 = t53 - 0.050000000000000003*t46;
-    const double t57 = t54 - 0.050000000000000003*t47;
-    const double t58 = t55 - 0.0025000000000000001*t46;
-    const double t59 = t3*t56 - t2*t57;
-    const double t60 = 0.10000000000000001*t59 + t58;
-    const double t61 = 0.10000000000000001*t9 - t34;
-    const double t62 = t4*t6;
-    const double t63 = -0.0050000000000000001*t4*t4 - 0.0050000000000000001*t5*t5;
-    const double t64 = 0.0050000000000000001*t5*t5 + 0.10000000000000001*t13*t4;
-    const double t65 = t63 + t64;
-    const double t66 = 0.050000000000000003*t62 + 0.5*t38;
-    const double t67 = 0.5*t61 - 0.050000000000000003*t14;
-    const double t68 = 0.025000000000000001*t38 + t65;
-    const double t69 = t66 - t41;
-    const double t70 = t40 + t67;
-    const double t71 = t3*t69 - t2*t70;
-    const double t72 = 0.10000000000000001*t71 + t68;
-    const double t73 = 0.025000000000000001*t6 + t13;
-    const double t74 = t73 - 0.050000000000000003*t4;
-    const double t75 = t2*t74;
-    const double t76 = 11.999999999999988*t25*t8 - t45;
-    const double t77 = t27*t76;
-    const double t78 = -11.999999999999988*t8 - 479.99999999999949*t25*t77;
-    const double t79 = 479.99999999999949*t25*t58 - t60;
-    const double t80 = t27*t79;
-    const double t81 = -479.99999999999949*t25*t80 - 479.99999999999949*t58;
-    const double t82 = t25*t27;
-    const double t83 = 479.99999999999949*t25*t68 - t72;
-    const double t84 = t27*t83;
-    const double t85 = -479.99999999999949*t25*t84 - 479.99999999999949*t68;
-    const double t86 = t27*t75;
-    const double t87 = t25*t86;
-    const double t88 = 230399.99999999953*t25*t82 + 479.99999999999949;
+    const double t7 = 9.81*t1*t3 - 9.81*t0*t2;
+    const double t8 = qd[1]*t5;
+    const double t9 = qd[1]*t4;
+    const double t10 = 9.81*t0*t3 + 9.81*t1*t2 - 0.1*t8;
+    const double t11 = 0.025*t6 + 0.05*t4;
+    const double t12 = t5*t6;
+    const double t13 = t11*t6;
+    const double t14 = 0.025*t10 + (0.1*t11*t5 - 0.005*t4*t5);
+    const double t15 = 0.1*((0.05*t12 + 0.5*t10)*t3 - (0.5*(t7 - 0.1*t9) + t13)*t2) + t14;
+    const double t16 = 0.0020833333333333355 + 0.0025*t3;
+    const double t17 = 0.0020833333333333355 + (0.005*t3 + 0.007083333333333336);
+    const double t18 = 1.0/(t17 - 479.9999999999995*t16*t16);
+    const double t19 = tau[1] - t14;
+    const double t20 = t18*(tau[0] - (0.24525*t0 + t15) - 479.9999999999995*t16*t19);
+    const double t21 = 0.1*t20 + 9.81*t0;
+    const double t22 = 9.81*t1*t2 + t3*t21;
+    const double t23 = 9.81*t1*t3 - t2*t21 - 0.1*t9;
+    const double t24 = t20 + (479.9999999999995*t19 - 479.9999999999995*t16*t20);
+    const double t25 = t22 - 0.1*t8;
+    const double t26 = 0.025*t7 + 0.1*(0.5*t3*t7 - 0.5*t2*(-9.81*t0*t3 - 9.81*t1*t2));
+    const double t27 = qd[1]*t2;
+    const double t28 = 0.025 + 0.05*t3;
+    const double t29 = 0.1*t28*t5 - 0.005*t2*t4 + (0.1*t11*t2 - 0.005*t3*t5) - 0.0025*t27;
+    const double t30 = 0.05*(t2*t6) + 0.05*t5 - 0.05*t27;
+    const double t31 = t11 + t28*t6 - 0.05*(qd[1]*t3);
+    const double t32 = 0.025*t23 + (-0.005*t4*t4 - 0.005*t5*t5 + (0.005*t5*t5 + 0.1*t11*t4));
+    const double t33 = 0.05*t12 + (0.025*t24 + 0.5*t25) + (0.5*(0.1*t8 - t22) - 0.05*t12);
+    const double t34 = 0.1*(t3*(0.05*(t4*t6) + 0.5*t23 - (0.5*t23 + t13)) - t2*t33) + t32;
+    const double t35 = t18*(11.999999999999988*t16*t7 - (0.24525*t1 + t26));
+    const double t36 = t18*(479.9999999999995*t16*t29 - (0.1*(t3*t30 - t2*t31) + t29));
+    const double t37 = t16*t18;
+    const double t38 = t18*(479.9999999999995*t16*t32 - t34);
+    const double t39 = t18*(t2*(0.025*t6 + t11 - 0.05*t4));
     dfdx[0] = 0.0;
     dfdx[1] = 0.0;
     dfdx[2] = 1.0;
@@ -400,96 +248,73 @@ void pendulum2_state_jacobians(const double q[2], const double qd[2], const doub
     dfdx[5] = 0.0;
     dfdx[6] = 0.0;
     dfdx[7] = 1.0;
-    dfdx[8] = t77;
-    dfdx[9] = t84;
-    dfdx[10] = t80;
-    dfdx[11] = 0.10000000000000001*t86;
-    dfdx[12] = t78;
-    dfdx[13] = t85;
-    dfdx[14] = t81;
-    dfdx[15] = -47.99999999999995*t87;
+    dfdx[8] = t35;
+    dfdx[9] = t38;
+    dfdx[10] = t36;
+    dfdx[11] = 0.1*t39;
+    dfdx[12] = -11.999999999999988*t7 - 479.9999999999995*t16*t35;
+    dfdx[13] = -479.9999999999995*t16*t38 - 479.9999999999995*t32;
+    dfdx[14] = -479.9999999999995*t16*t36 - 479.9999999999995*t29;
+    dfdx[15] = -47.99999999999995*(t16*t39);
     dfdu[0] = 0.0;
     dfdu[1] = 0.0;
     dfdu[2] = 0.0;
     dfdu[3] = 0.0;
-    dfdu[4] = t27;
-    dfdu[5] = -479.99999999999949*t82;
-    dfdu[6] = -479.99999999999949*t82;
-    dfdu[7] = t88;
+    dfdu[4] = t18;
+    dfdu[5] = -479.9999999999995*t37;
+    dfdu[6] = -479.9999999999995*t37;
+    dfdu[7] = 230399.99999999953*t16*t37 + 479.9999999999995;
 }
 
 /* M(q), C(q, qd) and N(q) together, sharing their common subexpressions.
-   23 add, 49 mul, 0 div, 4 sin/cos, 0 sqrt; 34 temporaries. */
+   23 add, 49 mul, 0 div, 4 sin/cos, 0 sqrt; 16 temporaries. */
 void pendulum2_dynamics_terms(const double q[2], const double qd[2], double M[4], double C[4], double N[2])
 {
     const double t0 = sin(q[0]);
     const double t1 = cos(q[0]);
     const double t2 = sin(q[1]);
     const double t3 = cos(q[1]);
-    const double t4 = 9.8100000000000005*t0*t3 + 9.8100000000000005*t1*t2;
-    const double t5 = 9.8100000000000005*t1*t3 - 9.8100000000000005*t0*t2;
-    const double t6 = 0.5*t3*t4 - 0.5*t2*t5;
-    const double t7 = 0.025000000000000001*t4 + 0.10000000000000001*t6;
-    const double t8 = 0.24525*t0 + t7;
-    const double t9 = qd[0]*t3;
-    const double t10 = qd[0]*t2;
-    const double t11 = qd[0] + qd[1];
-    const double t12 = 0.025000000000000001*t11 + 0.050000000000000003*t9;
-    const double t13 = qd[1]*t2;
-    const double t14 = qd[1]*t3;
-    const double t15 = 0.025000000000000001 + 0.050000000000000003*t3;
-    const double t16 = 0.0020833333333333355 + 0.0025000000000000001*t3;
-    const double t17 = t11*t2;
-    const double t18 = t11*t15;
-    const double t19 = 0.10000000000000001*t10*t15 - 0.0050000000000000001*t2*t9;
-    const double t20 = 0.10000000000000001*t12*t2 - 0.0050000000000000001*t10*t3;
-    const double t21 = 0.050000000000000003*t10 + 0.050000000000000003*t17;
-    const double t22 = t12 + t18;
-    const double t23 = t19 + t20;
-    const double t24 = t21 - 0.050000000000000003*t13;
-    const double t25 = t22 - 0.050000000000000003*t14;
-    const double t26 = t23 - 0.0025000000000000001*t13;
-    const double t27 = t24*t3 - t2*t25;
-    const double t28 = 0.10000000000000001*t27 + t26;
-    const double t29 = 0.025000000000000001*t11 + t12;
-    const double t30 = t29 - 0.050000000000000003*t9;
-    const double t31 = t2*t30;
-    const double t32 = 0.0050000000000000001*t3 + 0.0070833333333333356;
-    const double t33 = 0.0020833333333333355 + t32;
-    N[0] = t8;
-    N[1] = 0.025000000000000001*t4;
-    C[0] = 0.5*t28;
-    C[1] = -0.050000000000000003*t31;
-    C[2] = 0.5*t26;
+    const double t4 = 9.81*t0*t3 + 9.81*t1*t2;
+    const double t5 = 0.025*t4 + 0.1*(0.5*t3*t4 - 0.5*t2*(9.81*t1*t3 - 9.81*t0*t2));
+    const double t6 = qd[0]*t3;
+    const double t7 = qd[0]*t2;
+    const double t8 = qd[0] + qd[1];
+    const double t9 = 0.025*t8 + 0.05*t6;
+    const double t10 = qd[1]*t2;
+    const double t11 = 0.025 + 0.05*t3;
+    const double t12 = 0.0020833333333333355 + 0.0025*t3;
+    const double t13 = 0.1*t7*t11 - 0.005*t2*t6 + (0.1*t9*t2 - 0.005*t7*t3) - 0.0025*t10;
+    const double t14 = 0.05*t7 + 0.05*(t8*t2) - 0.05*t10;
+    const double t15 = t9 + t8*t11 - 0.05*(qd[1]*t3);
+    N[0] = 0.24525*t0 + t5;
+    N[1] = 0.025*t4;
+    C[0] = 0.5*(0.1*(t14*t3 - t2*t15) + t13);
+    C[1] = -0.05*(t2*(0.025*t8 + t9 - 0.05*t6));
+    C[2] = 0.5*t13;
     C[3] = 0.0;
-    M[0] = t33;
-    M[1] = t16;
-    M[2] = t16;
+    M[0] = 0.0020833333333333355 + (0.005*t3 + 0.007083333333333336);
+    M[1] = t12;
+    M[2] = t12;
     M[3] = 0.0020833333333333355;
 }
 
 /* Kinetic and potential energy: energy[0] = 1/2 qd^T M qd, energy[1] = -sum m g . c.
-   11 add, 22 mul, 0 div, 4 sin/cos, 0 sqrt; 17 temporaries. */
+   11 add, 22 mul, 0 div, 4 sin/cos, 0 sqrt; 12 temporaries. */
 void pendulum2_energy(const double q[2], const double qd[2], double energy[2])
 {
-    const double t0 = sin(q[0]);
-    const double t1 = cos(q[0]);
-    const double t2 = sin(q[1]);
-    const double t3 = cos(q[1]);
-    const double t4 = t1*t3 - t0*t2;
-    const double t5 = 0.94999999999999996 - 0.10000000000000001*t1;
-    const double t6 = qd[0]*qd[0];
-    const double t7 = qd[0]*t3;
-    const double t8 = qd[0]*t2;
-    const double t9 = qd[0] + qd[1];
-    const double t10 = 0.025000000000000001*t9 + 0.050000000000000003*t7;
-    const double t11 = 0.0020833333333333355*t9 + 0.0025000000000000001*t7;
-    const double t12 = 0.0050000000000000001*t8*t8 + 0.10000000000000001*t10*t7 + t11*t9;
-    const double t13 = 0.0010416666666666677*t6 + 0.5*t12;
-    const double t14 = 0.47499999999999998 - 0.025000000000000001*t1;
-    const double t15 = 0.5*t5 - 0.025000000000000001*t4;
-    const double t16 = 9.8100000000000005*t14 + 9.8100000000000005*t15;
-    energy[0] = t13;
-    energy[1] = t16;
+    const double t0 = cos(q[0]);
+    const double t1 = sin(q[1]);
+    const double t2 = cos(q[1]);
+    const double t3 = qd[0]*t2;
+    const double t4 = qd[0]*t1;
+    const double t5 = qd[0] + qd[1];
+    const double t6 = 0.025*t5 + 0.05*t3;
+    const double t7 = 0.0020833333333333355*t5 + 0.0025*t3;
+    const double t8 = qd[0]*qd[0];
+    const double t9 = 0.005*t4*t4 + 0.1*t6*t3 + t7*t5;
+    const double t10 = 0.475 - 0.025*t0;
+    const double t11 = 0.5*(0.95 - 0.1*t0) - 0.025*(t0*t2 - sin(q[0])*t1);
+    energy[0] = 0.0010416666666666677*t8 + 0.5*t9;
+    energy[1] = 9.81*t10 + 9.81*t11;
 }
 

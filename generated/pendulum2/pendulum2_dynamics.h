@@ -56,7 +56,7 @@ void pendulum2_inverse_dynamics_derivatives(const double q[2], const double qd[2
 /* qdd = M(q)^-1 (tau - b(q, qd)). */
 void pendulum2_forward_dynamics(const double q[2], const double qd[2], const double tau[2], double qdd[2]);
 
-/* Jacobians of x' = f(x) + g(x) tau, x = [q; qd]: dfdx (2n x 2n) and dfdu (2n x n), row-major. */
+/* Jacobians of x' = f(x) + g(x) tau, x = [q; qd]: dfdx 2n x 2n and dfdu 2n x n, row-major. */
 void pendulum2_state_jacobians(const double q[2], const double qd[2], const double tau[2], double dfdx[16], double dfdu[8]);
 
 /* M(q), C(q, qd) and N(q) together, sharing their common subexpressions. */

@@ -15,7 +15,8 @@
    energy:                              11 add       22 mul     0 div    4 sin/cos   0 sqrt
 
    The generated model behind the interface of mbgen::NumericModel (runtime/include/mbgen/
-   numeric_model.hpp), so that controllers and the estimator take either. */
+   dynamics/numeric_model.hpp), so that controllers and the estimator take either: one member
+   function per generated C function. */
 #pragma once
 
 #include "pendulum2_dynamics.h"
@@ -25,42 +26,56 @@ namespace mbgen_generated {
 class Pendulum2Model {
  public:
   using Scalar = double;
-  static constexpr int kDof = 2;
+  static constexpr int kNv = 2;
   static constexpr int kParams = 0;
 
-  int nv() const { return kDof; }
+  int nv() const { return kNv; }
 
-  void mass_matrix(const Scalar* q, Scalar* M) const { pendulum2_mass_matrix(q, M); }
-  void gravity(const Scalar* q, Scalar* N) const { pendulum2_gravity(q, N); }
-  void bias(const Scalar* q, const Scalar* qd, Scalar* b) const { pendulum2_bias(q, qd, b); }
+  /// M(q): mass matrix, row-major n x n (symmetric; each entry computed once).
+  void mass_matrix(const Scalar* q, Scalar* M) const {
+    pendulum2_mass_matrix(q, M);
+  }
+  /// N(q): generalized gravity forces.
+  void gravity(const Scalar* q, Scalar* N) const {
+    pendulum2_gravity(q, N);
+  }
+  /// b(q, qd) = C(q, qd) qd + N(q).
+  void bias(const Scalar* q, const Scalar* qd, Scalar* b) const {
+    pendulum2_bias(q, qd, b);
+  }
+  /// C(q, qd): Christoffel-consistent Coriolis matrix, row-major n x n.
   void coriolis(const Scalar* q, const Scalar* qd, Scalar* C) const {
     pendulum2_coriolis(q, qd, C);
   }
+  /// Cv = C(q, qd) v for a second vector v.
   void coriolis_times(const Scalar* q, const Scalar* qd, const Scalar* v, Scalar* Cv) const {
     pendulum2_coriolis_times(q, qd, v, Cv);
   }
-  void inverse_dynamics(const Scalar* q, const Scalar* qd, const Scalar* qdd,
-                        Scalar* tau) const {
+  /// tau = M(q) qdd + C(q, qd) qd + N(q).
+  void inverse_dynamics(const Scalar* q, const Scalar* qd, const Scalar* qdd, Scalar* tau) const {
     pendulum2_inverse_dynamics(q, qd, qdd, tau);
   }
+  /// d(tau)/dq and d(tau)/dqd of inverse dynamics, row-major n x n each.
   void inverse_dynamics_derivatives(const Scalar* q, const Scalar* qd, const Scalar* qdd,
                                     Scalar* dtau_dq, Scalar* dtau_dqd) const {
     pendulum2_inverse_dynamics_derivatives(q, qd, qdd, dtau_dq, dtau_dqd);
   }
-  void forward_dynamics(const Scalar* q, const Scalar* qd, const Scalar* tau,
-                        Scalar* qdd) const {
+  /// qdd = M(q)^-1 (tau - b(q, qd)).
+  void forward_dynamics(const Scalar* q, const Scalar* qd, const Scalar* tau, Scalar* qdd) const {
     pendulum2_forward_dynamics(q, qd, tau, qdd);
   }
+  /// Jacobians of x' = f(x) + g(x) tau, x = [q; qd]: dfdx 2n x 2n and dfdu 2n x n, row-major.
   void state_jacobians(const Scalar* q, const Scalar* qd, const Scalar* tau, Scalar* dfdx,
                        Scalar* dfdu) const {
     pendulum2_state_jacobians(q, qd, tau, dfdx, dfdu);
   }
-  void dynamics_terms(const Scalar* q, const Scalar* qd, Scalar* M, Scalar* C,
-                      Scalar* N) const {
+  /// M(q), C(q, qd) and N(q) together, sharing their common subexpressions.
+  void dynamics_terms(const Scalar* q, const Scalar* qd, Scalar* M, Scalar* C, Scalar* N) const {
     pendulum2_dynamics_terms(q, qd, M, C, N);
   }
-  void energy(const Scalar* q, const Scalar* qd, Scalar* kinetic_potential) const {
-    pendulum2_energy(q, qd, kinetic_potential);
+  /// Kinetic and potential energy: energy[0] = 1/2 qd^T M qd, energy[1] = -sum m g . c.
+  void energy(const Scalar* q, const Scalar* qd, Scalar* energy) const {
+    pendulum2_energy(q, qd, energy);
   }
 };
 

@@ -56,7 +56,7 @@ void quadruped_inverse_dynamics_derivatives(const double q[12], const double qd[
 /* qdd = M(q)^-1 (tau - b(q, qd)). */
 void quadruped_forward_dynamics(const double q[12], const double qd[12], const double tau[12], double qdd[12]);
 
-/* Jacobians of x' = f(x) + g(x) tau, x = [q; qd]: dfdx (2n x 2n) and dfdu (2n x n), row-major. */
+/* Jacobians of x' = f(x) + g(x) tau, x = [q; qd]: dfdx 2n x 2n and dfdu 2n x n, row-major. */
 void quadruped_state_jacobians(const double q[12], const double qd[12], const double tau[12], double dfdx[576], double dfdu[288]);
 
 /* M(q), C(q, qd) and N(q) together, sharing their common subexpressions. */

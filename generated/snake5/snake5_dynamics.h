@@ -56,7 +56,7 @@ void snake5_inverse_dynamics_derivatives(const double q[5], const double qd[5], 
 /* qdd = M(q)^-1 (tau - b(q, qd)). */
 void snake5_forward_dynamics(const double q[5], const double qd[5], const double tau[5], double qdd[5]);
 
-/* Jacobians of x' = f(x) + g(x) tau, x = [q; qd]: dfdx (2n x 2n) and dfdu (2n x n), row-major. */
+/* Jacobians of x' = f(x) + g(x) tau, x = [q; qd]: dfdx 2n x 2n and dfdu 2n x n, row-major. */
 void snake5_state_jacobians(const double q[5], const double qd[5], const double tau[5], double dfdx[100], double dfdu[50]);
 
 /* M(q), C(q, qd) and N(q) together, sharing their common subexpressions. */
