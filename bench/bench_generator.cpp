@@ -156,7 +156,7 @@ Row measure(const std::string& name, const mbgen::ResolvedModel& resolved, int b
             int calls) {
   Row row{};
   row.model = name;
-  row.dof = resolved.dof();
+  row.dof = resolved.nv();
   mbgen::generator::GenerateOptions options;
   options.command_line = "bench";
   generate_timed(resolved, options, row);

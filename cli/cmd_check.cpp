@@ -22,7 +22,7 @@ int run_check(const std::string& path) {
     what = count_noun(static_cast<long long>(resolved.modules.size()), "module", "modules");
   }
   std::cout << fmt::format("{}: ok: {}, {}, total mass {:.3f} kg\n", file_label(path), what,
-                           count_noun(resolved.dof(), "degree of freedom", "degrees of freedom"),
+                           count_noun(resolved.nv(), "degree of freedom", "degrees of freedom"),
                            resolved.total_mass());
   return kExitOk;
 }

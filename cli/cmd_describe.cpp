@@ -51,7 +51,7 @@ void print_table(std::ostream& out, const Row& header, const std::vector<Row>& r
 void print_module_table(std::ostream& out, const ResolvedModel& model) {
   std::vector<Row> rows;
   for (const ModuleInfo& m : model.modules) {
-    const bool moving = m.joint >= 0 && m.joint < model.dof();
+    const bool moving = m.joint >= 0 && m.joint < model.nv();
     const ResolvedJoint* joint = moving ? &model.joints[m.joint] : nullptr;
     rows.push_back({m.id, m.type, m.parent.empty() ? "world" : m.parent,
                     m.parent_dock.empty() ? "-" : m.parent_dock, m.dock.empty() ? "-" : m.dock,
@@ -69,7 +69,7 @@ void print_module_table(std::ostream& out, const ResolvedModel& model) {
 void print_joint_table(std::ostream& out, const ResolvedModel& model) {
   std::vector<Row> rows;
   for (const ResolvedJoint& j : model.joints) {
-    const bool has_parent = j.parent >= 0 && j.parent < model.dof();
+    const bool has_parent = j.parent >= 0 && j.parent < model.nv();
     rows.push_back({std::to_string(j.index), j.name,
                     has_parent ? fmt::format("{} ({})", j.parent, model.joints[j.parent].name)
                                : "world",
@@ -96,7 +96,7 @@ int run_describe(const std::string& path, bool json) {
                                       "modules");
   std::cout << fmt::format("{} ({}): {}, {}, total mass {:.3f} kg, gravity {} m/s^2\n\n",
                            model.name, file_label(path), what,
-                           count_noun(model.dof(), "degree of freedom", "degrees of freedom"),
+                           count_noun(model.nv(), "degree of freedom", "degrees of freedom"),
                            model.total_mass(), short_vector(model.gravity));
   if (model.modules.empty()) {
     print_joint_table(std::cout, model);

@@ -82,7 +82,7 @@ EvalResult eval_generated(const ResolvedModel& resolved, const EvalOptions& o,
   options.command_line = "mbgen eval --engine generated";
   const auto model = generator::CompiledModel::build(resolved, options);
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  const int n = resolved.dof();
+  const int n = resolved.nv();
   RowMajor M(n, n), C(n, n), dfdx(2 * n, 2 * n), dfdu(2 * n, n);
   EvalResult r;
   r.N.resize(n);
@@ -118,7 +118,7 @@ int run_eval(const EvalOptions& o) {
         "for M, C and N only; use --engine numeric");
   }
   const ResolvedModel resolved = load_model(o.path);
-  const int n = resolved.dof();
+  const int n = resolved.nv();
   // A missing --q or --qd means zeros.
   auto vector_or_zero = [n](const CLI::Option* option, const char* name, const std::string& text) {
     return option->count() > 0 ? parse_vector(name, text, n)

@@ -77,7 +77,7 @@ int run_generate(GenerateSettings settings) {
 
   if (settings.stats) {
     std::cout << fmt::format("{}: {} degrees of freedom, target {}, scalar {}, generated in {:.3f} s\n\n",
-                             file_label(settings.file), model.dof(), settings.target,
+                             file_label(settings.file), model.nv(), settings.target,
                              settings.scalar, seconds);
     std::cout << fmt::format("{:<30} {:>9} {:>9} {:>6} {:>8} {:>5} {:>11} {:>8} {:>9}\n",
                              "function", "add", "mul", "div", "sin/cos", "sqrt", "temporaries",

@@ -51,10 +51,10 @@ sim::Disturbance parse_disturbance(const std::string& text, const ResolvedModel&
     for (const ResolvedJoint& j : model.joints)
       if (j.name == joint) d.joint = j.index;
   }
-  if (d.joint < 0 || d.joint >= model.dof()) {
+  if (d.joint < 0 || d.joint >= model.nv()) {
     throw UsageError(fmt::format("--disturbance: \"{}\": no joint \"{}\" (give an index 0..{} or "
                                  "a joint name of `mbgen describe`)",
-                                 text, joint, model.dof() - 1));
+                                 text, joint, model.nv() - 1));
   }
   return d;
 }

@@ -87,7 +87,7 @@ void add_gain_options(CLI::App& app, ScenarioOptions& o) {
 
 void apply_controller_options(const ScenarioOptions& o, const ResolvedModel& model,
                               sim::Scenario& s) {
-  const int n = model.dof();
+  const int n = model.nv();
   s.controller = parse_strategy("--controller", o.controller);
   s.estimator = parse_estimator("--estimator", o.estimator);
   if (!(o.bandwidth > 0.0)) throw UsageError("--bandwidth must be positive");
@@ -117,7 +117,7 @@ void apply_controller_options(const ScenarioOptions& o, const ResolvedModel& mod
 
 std::shared_ptr<sim::Trajectory> make_trajectory(const ScenarioOptions& o,
                                                  const ResolvedModel& model) {
-  const int n = model.dof();
+  const int n = model.nv();
   if (o.trajectory == "step") return sim::step_trajectory(n, o.amplitude);
   if (o.trajectory == "sine") {
     const double phase = o.phase_option->count() > 0 ? o.phase : kPi / 4;

@@ -70,9 +70,9 @@ TEST(AllocationTest, EvaluationFunctionsNeverAllocate) {
 // A generated model loaded in this process (double), as the simulator's controller uses it.
 TEST(AllocationTest, LoadedGeneratedModelCallsNeverAllocate) {
   for (const ResolvedModel& resolved : hot_path_models()) {
-    if (resolved.dof() > 12) continue;   // keeps compile time down; the 12-DOF quadruped is in
+    if (resolved.nv() > 12) continue;   // keeps compile time down; the 12-DOF quadruped is in
     const auto model = generator::CompiledModel::build(resolved, {});
-    const int n = resolved.dof();
+    const int n = resolved.nv();
     std::mt19937 rng(6);
     const Eigen::VectorXd q = testing::random_vector(rng, n), qd = testing::random_vector(rng, n),
                           u = testing::random_vector(rng, n);

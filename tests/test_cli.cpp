@@ -173,7 +173,7 @@ TEST_F(CliTest, CheckPrintsSummaryForEveryExample) {
                                             model.modules.size() == 1 ? "" : "s");
     const std::string expected = fmt::format(
         "{}: ok: {}, {} degree{} of freedom, total mass {:.3f} kg\n", file.filename().string(),
-        what, model.dof(), model.dof() == 1 ? "" : "s", model.total_mass());
+        what, model.nv(), model.nv() == 1 ? "" : "s", model.total_mass());
     const RunResult r = run({"check", file.string()});
     EXPECT_EQ(r.code, 0) << file << "\n" << describe(r);
     EXPECT_EQ(r.out, expected);
@@ -277,8 +277,8 @@ TEST_F(CliTest, BadUsageExitsTwoWithMessage) {
 void expect_same_model(const mbgen::ResolvedModel& a, const mbgen::ResolvedModel& b) {
   EXPECT_EQ(a.name, b.name);
   EXPECT_TRUE(Exactly(a.gravity, b.gravity));
-  ASSERT_EQ(a.dof(), b.dof());
-  for (int i = 0; i < a.dof(); ++i) {
+  ASSERT_EQ(a.nv(), b.nv());
+  for (int i = 0; i < a.nv(); ++i) {
     const mbgen::ResolvedJoint &x = a.joints[i], &y = b.joints[i];
     SCOPED_TRACE("joint " + std::to_string(i));
     EXPECT_EQ(x.index, y.index);
@@ -387,7 +387,7 @@ TEST_F(CliTest, EvalMassMatrixOfDoublePendulumMatchesTextbook) {
 TEST_F(CliTest, EvalInverseAndForwardDynamicsAgreeWithPrintedTerms) {
   std::mt19937 rng(7);
   for (const std::string& file : {pendulum_, tree_}) {
-    const int n = mbgen::load_model_file(file).dof();
+    const int n = mbgen::load_model_file(file).nv();
     for (int trial = 0; trial < 3; ++trial) {
       const VectorXd q = mbgen::testing::random_vector(rng, n, 1.5);
       const VectorXd qd = mbgen::testing::random_vector(rng, n, 2.0);
@@ -426,7 +426,7 @@ TEST_F(CliTest, EvalNumbersRoundTripExactlyToTheLibrary) {
   std::mt19937 rng(11);
   for (const std::string& file : {pendulum_, tree_}) {
     const mbgen::ResolvedModel resolved = mbgen::load_model_file(file);
-    const int n = resolved.dof();
+    const int n = resolved.nv();
     const VectorXd q = mbgen::testing::random_vector(rng, n, 1.5);
     const VectorXd qd = mbgen::testing::random_vector(rng, n, 2.0);
     const VectorXd qdd = mbgen::testing::random_vector(rng, n, 3.0);
@@ -472,7 +472,7 @@ TEST_F(CliTest, EvalChenYangEngineAgreesWithNumeric) {
   std::mt19937 rng(3);
   for (const std::string& file : files) {
     SCOPED_TRACE(file);
-    const int n = mbgen::load_model_file(file).dof();
+    const int n = mbgen::load_model_file(file).nv();
     const std::vector<std::string> state = {
         file,
         "--q", csv(mbgen::testing::random_vector(rng, n, 1.0)),
@@ -532,7 +532,7 @@ TEST_F(CliTest, EvalJacobiansHaveStateSpaceStructureAndMatchFiniteDifferences) {
 TEST_F(CliTest, EvalJacobiansWithoutTauAreTakenAtTheTorqueOfQdd) {
   std::mt19937 rng(5);
   const mbgen::ResolvedModel resolved = mbgen::load_model_file(tree_);
-  const int n = resolved.dof();
+  const int n = resolved.nv();
   const VectorXd q = mbgen::testing::random_vector(rng, n);
   const VectorXd qd = mbgen::testing::random_vector(rng, n);
   const VectorXd qdd = mbgen::testing::random_vector(rng, n);

@@ -59,7 +59,7 @@ struct LawCase {
   ResolvedModel resolved = pendulum();
   NumericModel model{resolved};
   Model eigen_model = build_model(resolved);
-  int n = resolved.dof();
+  int n = resolved.nv();
   Eigen::VectorXd q, qd, q_d, qd_d, qdd_d;
   Eigen::MatrixXd Kp, Kd, Ki, K;
   Eigen::VectorXd u_s;
@@ -245,7 +245,7 @@ TEST(EkfTest, PredictionIsRk4AndTransitionMatchesFiniteDifferences) {
   for (const char* file : {"pendulum2.json", "snake5.json"}) {
     const ResolvedModel resolved = load_model_file(example(file));
     const NumericModel model(resolved);
-    const int n = resolved.dof();
+    const int n = resolved.nv();
     std::mt19937 rng(3);
     const Eigen::VectorXd q = random_vector(rng, n, 0.6), qd = random_vector(rng, n, 1.5);
     const Eigen::VectorXd u = random_vector(rng, n, 0.3);
@@ -402,7 +402,7 @@ TEST(DesignTest, LocalDesignOfEveryExampleIsControllableAndStable) {
   for (const char* file : {"pendulum2.json", "snake5.json", "quadruped.json"}) {
     const ResolvedModel resolved = load_model_file(example(file));
     const NumericModel model(resolved);
-    const int n = resolved.dof();
+    const int n = resolved.nv();
     const LocalDesign d =
         design_local_stabilization(model, Eigen::VectorXd::Constant(n, 0.1), 20.0, 1.0);
     EXPECT_TRUE(d.hautus.controllable) << file;

@@ -30,7 +30,7 @@ TEST(ControlAllocationTest, ControlAndFilterStepsDoNotAllocate) {
     const ResolvedModel resolved =
         load_model_file(std::string(MBGEN_SOURCE_DIR) + "/examples/topologies/" + file);
     const NumericModel model(resolved);
-    const int n = resolved.dof();
+    const int n = resolved.nv();
     for (control::StrategyKind kind :
          {control::kOpenLoop, control::kPd, control::kPdGravity, control::kAugmentedPd,
           control::kPid, control::kComputedTorque, control::kLocal}) {

@@ -87,7 +87,7 @@ TEST(EkfStructureTest, QuadrupedCovarianceUpdatesEqualTheDenseFormulas) {
   const ResolvedModel resolved =
       load_model_file(std::string(MBGEN_SOURCE_DIR) + "/examples/topologies/quadruped.json");
   const NumericModel model(resolved);
-  const int n = resolved.dof(), m = 2 * n;
+  const int n = resolved.nv(), m = 2 * n;
   ASSERT_LE(n, kDofCap);
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> u(-0.3, 0.3);

@@ -93,7 +93,7 @@ TEST(EnginesTest, ChenYangOwnCoriolisMatrixGivesTheSameBias) {
   std::mt19937 rng(3);
   for (const Case& c : all_cases()) {
     const ChenYangModel reference(c.model);
-    const int n = c.model.dof();
+    const int n = c.model.nv();
     const Eigen::VectorXd q = random_vector(rng, n, 3.0);
     const Eigen::VectorXd qd = random_vector(rng, n, 2.0);
     const ChenYangTerms cy = reference.evaluate(q, qd);

@@ -32,7 +32,7 @@ void expect_same_dynamics(const ResolvedModel& model, const std::string& label, 
                           std::uint32_t seed) {
   const dart::dynamics::SkeletonPtr skeleton = load_fixed(exporter::urdf_text(model));
   ASSERT_TRUE(skeleton) << label;
-  const int n = model.dof();
+  const int n = model.nv();
   ASSERT_EQ(static_cast<int>(skeleton->getNumDofs()), n) << label;
   skeleton->setGravity(model.gravity);
   const exporter::ExportLayout layout = exporter::export_layout(model, {});

@@ -54,7 +54,7 @@ struct Terms {
 // MuJoCo's M and bias at (q, qd), in the order of q: joints found by their names.
 Terms mujoco_terms(const mjModel* m, const ResolvedModel& model, const Eigen::VectorXd& q,
                    const Eigen::VectorXd& qd) {
-  const int n = model.dof();
+  const int n = model.nv();
   MjDataPtr d(mj_makeData(m));
   std::vector<int> dof(static_cast<std::size_t>(n));
   const exporter::ExportLayout layout = exporter::export_layout(model, {});
@@ -83,9 +83,9 @@ Terms mujoco_terms(const mjModel* m, const ResolvedModel& model, const Eigen::Ve
 // The fixed-base, groundless export agrees with the numeric runtime at `states` random states.
 void expect_same_dynamics(const ResolvedModel& model, const mjModel* m, const std::string& label,
                           int states, std::uint32_t seed) {
-  ASSERT_EQ(m->nv, model.dof()) << label;
+  ASSERT_EQ(m->nv, model.nv()) << label;
   const NumericModel numeric(model);
-  const int n = model.dof();
+  const int n = model.nv();
   std::mt19937 rng(seed);
   for (int s = 0; s < states; ++s) {
     const Eigen::VectorXd q = testing::random_vector(rng, n, 1.0);
@@ -116,8 +116,8 @@ TEST(ExportMujocoTest, MjcfOfEveryExampleAgreesWithTheRuntime) {
   for (const auto& [label, model] : testing::example_models()) {
     const MjModelPtr m = load(exporter::mjcf_text(model), label + ".xml");
     ASSERT_TRUE(m) << label;
-    EXPECT_EQ(m->nu, model.dof()) << label;
-    EXPECT_EQ(m->njnt, model.dof()) << label;
+    EXPECT_EQ(m->nu, model.nv()) << label;
+    EXPECT_EQ(m->njnt, model.nv()) << label;
     std::size_t boxes = 0;
     for (const ModuleInfo& module : model.modules) boxes += module.size.minCoeff() > 0.0 ? 1 : 0;
     EXPECT_EQ(static_cast<std::size_t>(m->ngeom), boxes) << label;
@@ -187,7 +187,7 @@ TEST(ExportMujocoTest, FloatingBaseGroundAndWheelsLoadWithTheirDegreesOfFreedom)
     o.floating_base = true;
     o.ground = true;
     const exporter::ExportLayout layout = exporter::export_layout(model, o);
-    const int hinges = model.dof() - (layout.replaced_joint >= 0 ? 1 : 0);
+    const int hinges = model.nv() - (layout.replaced_joint >= 0 ? 1 : 0);
     const MjModelPtr floating = load(exporter::mjcf_text(model, o), label + ".xml");
     ASSERT_TRUE(floating) << label;
     EXPECT_EQ(floating->nv, hinges + 6) << label;
@@ -230,8 +230,8 @@ TEST(ExportMujocoTest, AgreesWithWhatMbgenEvalPrints) {
   ASSERT_EQ(exported.code, 0) << testing::describe(exported);
   const ResolvedModel model = load_model_file(path);
   std::mt19937 rng(5);
-  const Eigen::VectorXd q = testing::random_vector(rng, model.dof(), 0.7);
-  const Eigen::VectorXd qd = testing::random_vector(rng, model.dof(), 1.5);
+  const Eigen::VectorXd q = testing::random_vector(rng, model.nv(), 0.7);
+  const Eigen::VectorXd qd = testing::random_vector(rng, model.nv(), 1.5);
   auto list = [](const Eigen::VectorXd& v) {
     std::string s;
     for (int i = 0; i < v.size(); ++i) s += (i ? "," : "") + fmt::format("{:.17g}", v(i));
@@ -244,7 +244,7 @@ TEST(ExportMujocoTest, AgreesWithWhatMbgenEvalPrints) {
   const MjModelPtr m = load(testing::read_text(dir / "quadruped.xml"), "quadruped.xml");
   ASSERT_TRUE(m);
   const Terms t = mujoco_terms(m.get(), model, q, qd);
-  const int n = model.dof();
+  const int n = model.nv();
   Eigen::MatrixXd M(n, n);
   Eigen::VectorXd bias(n);
   for (int r = 0; r < n; ++r) {

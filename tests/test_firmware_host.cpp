@@ -360,7 +360,7 @@ TEST(FirmwareTrajectory, TableGivesTheTrajectorysValues) {
 TEST(FirmwareConfig, DefaultEkfCovariancesAreTheFiltersOwn) {
   const mbgen::ResolvedModel model = mbgen::load_model_file(kSnake);
   const mbgen::NumericModel numeric(model);
-  const int n = model.dof();
+  const int n = model.nv();
   using Ekf = mbgen::control::Ekf<double, 8>;
   Ekf defaults, set;
   ASSERT_TRUE(defaults.init(n));

@@ -149,7 +149,7 @@ std::string c_array(const char* scalar, const ArraySpec& a, int n, bool input) {
 
 TEST(FunctionRegistryTest, EveryFunctionIsEmittedAndDeclaredWithTheRegistrysSizes) {
   const ResolvedModel model = example("snake5");
-  const int n = model.dof();
+  const int n = model.nv();
   for (const bool params : {false, true}) {
     generator::GenerateOptions options;
     options.symbolic_parameters = params;
@@ -212,7 +212,7 @@ TEST(FunctionRegistryTest, TheWrapperBindsEveryFunctionWithItsSignature) {
           "\"{0}\");\n  w.{0}({2});\n",
           f.name, fmt::join(types, ", "), fmt::join(args, ", "));
     }
-    program += fmt::format("  return w.nv() == {} ? 0 : 1;\n}}\n", model.dof());
+    program += fmt::format("  return w.nv() == {} ? 0 : 1;\n}}\n", model.nv());
     std::ofstream(dir / "use.cpp") << program;
     EXPECT_EQ(run(fmt::format("cd {0} && cc -std=c99 -c {1} -o dyn.o && "
                               "c++ -std=c++11 -Wall -Wextra -Wshadow -Werror -fno-exceptions "
@@ -227,7 +227,7 @@ TEST(FunctionRegistryTest, TheLoaderCallsEveryFunctionWithTheRegistrysSizes) {
   // Every output entry the registry promises is written, and nothing beyond it: outputs start as
   // NaN with a guard band after them.
   const ResolvedModel model = example("snake5");
-  const int n = model.dof();
+  const int n = model.nv();
   for (const auto scalar : {generator::Scalar::Double, generator::Scalar::Float}) {
     generator::GenerateOptions options;
     options.scalar = scalar;

@@ -86,7 +86,7 @@ TEST(EmittedCodeTest, CompilesAsStrictC99AndAsCppWithoutExceptionsOrRtti) {
         "#include \"{0}\"\n"
         "int main() {{ mbgen_generated::{2} m; {1} q[{3}] = {{0}}, M[{3} * {3}];\n"
         "  m.mass_matrix(q, M); return M[0] > 0 ? 0 : 1; }}\n", code.wrapper_file,
-        generator::scalar_name(v.scalar), code.class_name, model.dof());
+        generator::scalar_name(v.scalar), code.class_name, model.nv());
     EXPECT_EQ(run(fmt::format("c++ -std=c++11 -Wall -Wextra -Werror -fno-exceptions -fno-rtti "
                               "-I{0} -c {0}/use.cpp -o {0}/use.o", dir.string())), 0)
         << v.tag << ": C++ wrapper";
@@ -310,7 +310,7 @@ TEST(InliningTest, KeepsEveryResultAndEveryOperationCount) {
       fewer += x.inlined;
     }
     EXPECT_GT(fewer, 0) << c.label;
-    const int n = c.model.dof();
+    const int n = c.model.nv();
     std::mt19937 rng(11);
     for (int state = 0; state < 20; ++state) {
       std::vector<std::vector<double>> inputs;

@@ -71,7 +71,7 @@ struct State {
 // Revolute angles over a full turn, prismatic strokes of +-0.5 m, rates of +-2, accelerations
 // of +-3 and torques of +-5 (SI).
 State random_state(std::mt19937& rng, const ResolvedModel& model) {
-  const int n = model.dof();
+  const int n = model.nv();
   State s;
   s.q = testing::random_vector(rng, n, kPi);
   for (int i = 0; i < n; ++i) {
@@ -157,7 +157,7 @@ int cross_check(const ResolvedModel& resolved, int states, std::uint32_t seed,
 // True when some joint's subtree is not a contiguous block of q (the case a naive CRBA gets
 // wrong), so that the shuffled-tree test is known to exercise it.
 bool has_scattered_subtree(const ResolvedModel& model) {
-  const int n = model.dof();
+  const int n = model.nv();
   for (int i = 0; i < n; ++i) {
     int last = i;
     for (int j = i + 1; j < n; ++j) {
@@ -207,7 +207,7 @@ TEST(KdlConversion, SegmentFramesFollowTheProductOfExponentials) {
     KdlDynamics dyn(model);
     std::mt19937 rng(seed);
     for (int k = 0; k < 5; ++k) {
-      const int n = model.dof();
+      const int n = model.nv();
       // q = 0 first, then random configurations.
       const Eigen::VectorXd q = k == 0 ? Eigen::VectorXd::Zero(n).eval()
                                        : testing::random_vector(rng, n, kPi);
@@ -432,11 +432,11 @@ TEST(KdlCrossCheck, ExampleTopologiesAndModelsMatchKdl) {
       ADD_FAILURE() << file << " does not load: " << e.what();
       continue;
     }
-    ASSERT_GT(model.dof(), 0) << file;
+    ASSERT_GT(model.nv(), 0) << file;
     // Modules have mass, so M is positive definite and forward dynamics is compared too.
     const int compared = cross_check(model, 50, seed++, file.filename().string(), true, worst);
     EXPECT_GT(compared, 0);
-    std::printf("[ KDL      ] %s: %d dof, %s\n", file.filename().string().c_str(), model.dof(),
+    std::printf("[ KDL      ] %s: %d dof, %s\n", file.filename().string().c_str(), model.nv(),
                 testing::is_serial_chain(model) ? "chain" : "tree");
   }
   worst.print("example files");

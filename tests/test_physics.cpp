@@ -103,7 +103,7 @@ TEST(KineticEnergyTest, EqualsHalfVelocityTimesMassMatrixTimesVelocity) {
 TEST(EnergyTest, ConservedInFreeMotion) {
   std::mt19937 rng(15);
   for (const auto& [label, resolved] : physical_models()) {
-    if (resolved.dof() > 12) continue;   // keeps the test short; larger trees are covered above
+    if (resolved.nv() > 12) continue;   // keeps the test short; larger trees are covered above
     const Model model = build_model(resolved);
     Data data(model);
     const int n = model.nv;

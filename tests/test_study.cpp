@@ -242,7 +242,7 @@ TEST(StudyTest, SameScenariosRunOnTheSnakeAndTheQuadruped) {
   };
   for (const Case& c : {Case{"snake5.json", 8.0}, Case{"quadruped.json", 20.0}}) {
     const ResolvedModel model = load_model_file(example(c.file));
-    const int n = model.dof();
+    const int n = model.nv();
     auto trajectory = std::string(c.file) == "snake5.json"
                           ? std::shared_ptr<sim::Trajectory>(sine(0.3, n, 0.5))
                           : sim::gait_trajectory(model, 0.3, 1.0, 1.5707963267948966);

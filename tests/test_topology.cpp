@@ -603,7 +603,7 @@ TEST(ResolvedModelRefusal, NonFiniteAndWrongTypes) {
 
 TEST(TopologyResolution, StraightChainJointPointsAreOneEdgeApartAlongX) {
   const ResolvedModel model = mbgen::load_model_file(data_file("good/snake3.json"));
-  ASSERT_EQ(model.dof(), 3);
+  ASSERT_EQ(model.nv(), 3);
   EXPECT_EQ(model.name, "snake3");
   for (int k = 0; k < 3; ++k) {
     const auto& joint = model.joints[static_cast<std::size_t>(k)];
@@ -626,7 +626,7 @@ TEST(TopologyResolution, DockDefaultsToRearAndRotationToZero) {
     explicit_doc["modules"][static_cast<std::size_t>(i)]["rotation"] = 0;
   }
   const ResolvedModel a = load(snake(3)), b = load(explicit_doc);
-  ASSERT_EQ(a.dof(), b.dof());
+  ASSERT_EQ(a.nv(), b.nv());
   for (std::size_t k = 0; k < a.joints.size(); ++k) {
     EXPECT_EQ(a.joints[k].axis, b.joints[k].axis);
     EXPECT_EQ(a.joints[k].point, b.joints[k].point);
@@ -707,7 +707,7 @@ TEST(TopologyResolution, LockedModuleIsLumpedIntoItsParentsBody) {
   json doc = snake(2);
   doc["modules"][1]["locked"] = true;
   const ResolvedModel model = load(doc);
-  ASSERT_EQ(model.dof(), 1);
+  ASSERT_EQ(model.nv(), 1);
   const auto& body = model.joints[0].body;
   // Two 0.5 kg cubes centred at x = 0 and x = 0.1: com midway, parallel-axis terms
   // m d^2 = 0.5 * 0.05^2 each about y and z.
@@ -728,7 +728,7 @@ TEST(TopologyResolution, LockedBaseIsHeldByTheWorldAndNotCountedInTheMass) {
   doc["modules"][0]["locked"] = true;
   doc["modules"][1]["locked"] = true;
   const ResolvedModel model = load(doc);
-  ASSERT_EQ(model.dof(), 1);
+  ASSERT_EQ(model.nv(), 1);
   EXPECT_EQ(model.joints[0].name, "m2");
   EXPECT_EQ(model.joints[0].parent, -1);
   EXPECT_DOUBLE_EQ(model.total_mass(), kBackboneMass);
@@ -741,7 +741,7 @@ TEST(TopologyResolution, QOrderFollowsModulesSkippingLockedOnes) {
   doc["modules"][1]["locked"] = true;
   doc["modules"][3]["locked"] = true;
   const ResolvedModel model = load(doc);
-  ASSERT_EQ(model.dof(), 3);
+  ASSERT_EQ(model.nv(), 3);
   EXPECT_EQ(model.joints[0].name, "m0");
   EXPECT_EQ(model.joints[1].name, "m2");
   EXPECT_EQ(model.joints[2].name, "m4");
@@ -759,7 +759,7 @@ TEST(TopologyResolution, QOrderFollowsModulesSkippingLockedOnes) {
 
 TEST(TopologyResolution, PartialOverrideOfABuiltinTypeKeepsItsOtherFields) {
   const ResolvedModel model = mbgen::load_model_file(data_file("good/custom_types.json"));
-  ASSERT_EQ(model.dof(), 2);
+  ASSERT_EQ(model.nv(), 2);
   const auto& root = model.joints[0];
   EXPECT_DOUBLE_EQ(root.body.mass, 1.0);
   // The box inertia follows the overridden mass: 1.0 * 0.1^2 / 6.
@@ -911,7 +911,7 @@ TEST(BuiltinLibrary, HoldsBackboneAndScoutWithTheFieldsOfTheSpec) {
 
 TEST(Examples, Pendulum2HangsStraightDownWithTwoHorizontalJoints) {
   const ResolvedModel model = mbgen::load_model_file(example_file("topologies/pendulum2.json"));
-  ASSERT_EQ(model.dof(), 2);
+  ASSERT_EQ(model.nv(), 2);
   EXPECT_EQ(model.joints[0].parent, -1);
   EXPECT_EQ(model.joints[1].parent, 0);
   // Base pitch pi/2: local z -> world +x (the joint axes), local x -> world -z (down the chain).
@@ -931,7 +931,7 @@ TEST(Examples, Pendulum2HangsStraightDownWithTwoHorizontalJoints) {
 
 TEST(Examples, Snake5HasFiveVerticalJointsAlongX) {
   const ResolvedModel model = mbgen::load_model_file(example_file("topologies/snake5.json"));
-  ASSERT_EQ(model.dof(), 5);
+  ASSERT_EQ(model.nv(), 5);
   for (int k = 0; k < 5; ++k) {
     const auto& joint = model.joints[static_cast<std::size_t>(k)];
     EXPECT_EQ(joint.parent, k - 1);
@@ -944,7 +944,7 @@ TEST(Examples, Snake5HasFiveVerticalJointsAlongX) {
 
 TEST(Examples, QuadrupedHasTwelveDofWithVerticalHipsAndHorizontalKnees) {
   const ResolvedModel model = mbgen::load_model_file(example_file("topologies/quadruped.json"));
-  ASSERT_EQ(model.dof(), 12);
+  ASSERT_EQ(model.nv(), 12);
   EXPECT_DOUBLE_EQ(model.total_mass(), 12 * kBackboneMass);
   auto joint = [&](const std::string& name) -> const mbgen::ResolvedJoint& {
     for (const auto& j : model.joints)
@@ -983,7 +983,7 @@ TEST(Examples, DoublePendulumModelIsTheTextbookOne) {
   const ResolvedModel model = mbgen::load_model_file(example_file("models/double_pendulum.json"));
   const ResolvedModel textbook = mbgen::testing::double_pendulum(1.0, 1.0, 1.0, 1.0);
   EXPECT_TRUE(model.modules.empty());
-  ASSERT_EQ(model.dof(), textbook.dof());
+  ASSERT_EQ(model.nv(), textbook.nv());
   EXPECT_EQ(model.gravity, textbook.gravity);
   for (std::size_t k = 0; k < 2; ++k) {
     const auto &a = model.joints[k], &b = textbook.joints[k];
@@ -1006,7 +1006,7 @@ TEST(Examples, DoublePendulumModelIsTheTextbookOne) {
 void expect_same(const ResolvedModel& a, const ResolvedModel& b) {
   EXPECT_EQ(a.name, b.name);
   EXPECT_EQ(a.gravity, b.gravity);
-  ASSERT_EQ(a.dof(), b.dof());
+  ASSERT_EQ(a.nv(), b.nv());
   for (std::size_t k = 0; k < a.joints.size(); ++k) {
     const auto &x = a.joints[k], &y = b.joints[k];
     EXPECT_EQ(x.index, y.index);

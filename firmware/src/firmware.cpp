@@ -344,7 +344,7 @@ std::vector<FirmwareFile> hand_written_files(const ResolvedModel& model,
     const std::string filled = fmt::format(
         fmt::runtime(text), fmt::arg("banner", banner(model, options)),
         fmt::arg("prefix", c_identifier(model.name)), fmt::arg("model", model.name),
-        fmt::arg("dof", model.dof()), fmt::arg("modules", modules.size()),
+        fmt::arg("dof", model.nv()), fmt::arg("modules", modules.size()),
         fmt::arg("scalar", scalar_name(options.scalar)),
         fmt::arg("target", target_name(options.target)),
         fmt::arg("controller", control::strategy_name(options.scenario.controller)),
@@ -376,8 +376,8 @@ std::string firmware_config(const ResolvedModel& model, const FirmwareOptions& o
 FirmwareSources generate_firmware(const ResolvedModel& model, const FirmwareOptions& options) {
   FirmwareSources out;
   out.prefix = c_identifier(model.name);
-  if (model.dof() < 1) throw sim::ScenarioError("the model has no joints to control");
-  if (options.scenario.trajectory && options.scenario.trajectory->dof() != model.dof())
+  if (model.nv() < 1) throw sim::ScenarioError("the model has no joints to control");
+  if (options.scenario.trajectory && options.scenario.trajectory->dof() != model.nv())
     throw sim::ScenarioError("the trajectory has the wrong size");
 
   // The controller's model, as chosen; the plant in double, portable, prefix <prefix>_plant.

@@ -113,7 +113,7 @@ std::shared_ptr<CompiledModel> CompiledModel::build(const ResolvedModel& model,
                                                     const CompileOptions& compile_options) {
   std::shared_ptr<CompiledModel> compiled(new CompiledModel());
   compiled->code_ = generate(model, generate_options);
-  compiled->n_ = model.dof();
+  compiled->n_ = model.nv();
   compiled->scalar_ = generate_options.scalar;
   compiled->prefix_ = compiled->code_.prefix;
 

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <map>
 #include <memory>
+#include <stdexcept>
 
 namespace mbgen::generator {
 
@@ -65,11 +66,20 @@ struct FunctionDraft {
     for (int i = 0; i < n; ++i) v.push_back(builder.input(fmt::format("{}[{}]", array, i)));
     return v;
   }
+  // The arrays a derivation assigns are the registry's outputs or its own locals.
+  void check_target(const std::string& array) const {
+    for (const auto* list : {&outputs, &locals})
+      for (const ArrayArg& a : *list)
+        if (a.name == array) return;
+    throw std::logic_error(std::string(spec->name) + " has no output or local array " + array);
+  }
   void assign(const std::string& array, const SVector& values) {
+    check_target(array);
     for (std::size_t i = 0; i < values.size(); ++i)
       assignments.emplace_back(fmt::format("{}[{}]", array, i), values[i]);
   }
   void assign(const std::string& array, const SMatrix& values) {
+    check_target(array);
     const std::size_t cols = values.empty() ? 0 : values[0].size();
     for (std::size_t i = 0; i < values.size(); ++i)
       for (std::size_t j = 0; j < cols; ++j)
@@ -375,13 +385,13 @@ class StatementPrinter {
     const auto& temps = f.builder.temporaries();
     needed_ = needed_temporaries(f);
     for (std::size_t k = 0; k < needed_.size(); ++k) keys_.push_back(fmt::format("t{}", k));
+    if (!inline_single_use) return;   // no uses counted: nothing inlines
     // A dry run counts how often each temporary is printed; only those printed once inline.
     for (std::size_t k = 0; k < needed_.size(); ++k)
       counter_.set_name(temps[needed_[k]].symbol, keys_[k]);
     OpCounts ignored;
     for (std::size_t k : needed_) counter_.print(temps[k].value, ignored);
     for (const auto& [target, value] : f.assignments) counter_.print(value, ignored);
-    if (!inline_single_use) counter_ = CPrinter(scalar);   // no uses counted: nothing inlines
   }
 
   Statements run() {
@@ -572,7 +582,7 @@ std::string join_reports(const std::vector<FunctionReport>& reports) {
 class Generator {
  public:
   Generator(const ResolvedModel& model, const GenerateOptions& options)
-      : model_(model), options_(options), n_(model.dof()), prefix_(c_identifier(model.name)) {}
+      : model_(model), options_(options), n_(model.nv()), prefix_(c_identifier(model.name)) {}
 
   GeneratedCode run();
 

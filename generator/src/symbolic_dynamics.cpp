@@ -22,7 +22,7 @@ SVec6 zero6() { return {}; }
 
 SymbolicDynamics::SymbolicDynamics(const ResolvedModel& model, ExpressionBuilder& builder,
                                    const SVector& inertial_parameters)
-    : b_(builder), ops_(builder), n_(model.dof()) {
+    : b_(builder), ops_(builder), n_(model.nv()) {
   if (!inertial_parameters.empty() && inertial_parameters.size() != at(10 * n_))
     throw std::invalid_argument("need 10 inertial parameters per joint");
   for (int i = 0; i < n_; ++i) {

@@ -25,7 +25,7 @@ KDL::Vector to_kdl(const Eigen::Vector3d& v) { return KDL::Vector(v.x(), v.y(), 
 std::string kdl_segment_name(int joint) { return "body" + std::to_string(joint); }
 
 bool is_serial_chain(const ResolvedModel& model) {
-  for (int i = 0; i < model.dof(); ++i) {
+  for (int i = 0; i < model.nv(); ++i) {
     if (model.joints[static_cast<std::size_t>(i)].parent != i - 1) return false;
   }
   return true;
@@ -48,7 +48,7 @@ KDL::Segment to_kdl_segment(const ResolvedJoint& joint) {
 
 KDL::Tree to_kdl_tree(const ResolvedModel& model) {
   KDL::Tree tree(kdl_root_name());
-  for (int i = 0; i < model.dof(); ++i) {
+  for (int i = 0; i < model.nv(); ++i) {
     const ResolvedJoint& joint = model.joints[static_cast<std::size_t>(i)];
     if (joint.index != i || joint.parent < -1 || joint.parent >= i) {
       throw std::invalid_argument("to_kdl_tree: joint " + std::to_string(i) +
@@ -81,7 +81,7 @@ KdlDynamics::TreeSolvers::TreeSolvers(const KDL::Tree& tree, const KDL::Vector& 
     : id(tree, gravity), id_no_gravity(tree, KDL::Vector::Zero()) {}
 
 KdlDynamics::KdlDynamics(const ResolvedModel& model)
-    : n_(model.dof()),
+    : n_(model.nv()),
       tree_(std::make_unique<KDL::Tree>(to_kdl_tree(model))),
       q_(static_cast<unsigned>(n_)),
       qd_(static_cast<unsigned>(n_)),

@@ -63,7 +63,7 @@ class KdlDynamics {
   KdlDynamics(const KdlDynamics&) = delete;
   KdlDynamics& operator=(const KdlDynamics&) = delete;
 
-  int dof() const { return n_; }
+  int nv() const { return n_; }
   bool is_chain() const { return chain_ != nullptr; }
   const KDL::Tree& tree() const { return *tree_; }
   const KDL::Chain& chain() const;

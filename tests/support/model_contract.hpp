@@ -21,9 +21,9 @@ inline std::string usable_model_problem(const ResolvedModel& model) {
   const std::string text = to_json_text(model);
   const ResolvedModel again = load_model_text(text, "written.json");
   if (to_json_text(again) != text) return "the written resolved model reads back differently";
-  if (model.dof() == 0) return "";
+  if (model.nv() == 0) return "";
   const NumericModel numeric(model);
-  const std::size_t n = static_cast<std::size_t>(model.dof());
+  const std::size_t n = static_cast<std::size_t>(model.nv());
   std::vector<double> q(n, 0.1), qd(n, 0.2), M(n * n), b(n);
   numeric.mass_matrix(q.data(), M.data());
   numeric.bias(q.data(), qd.data(), b.data());

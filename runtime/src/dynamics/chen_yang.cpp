@@ -30,7 +30,7 @@ Vector6 joint_twist(const ResolvedJoint& joint) {
 
 }  // namespace
 
-ChenYangModel::ChenYangModel(const ResolvedModel& model) : n_(model.dof()), model_(model) {}
+ChenYangModel::ChenYangModel(const ResolvedModel& model) : n_(model.nv()), model_(model) {}
 
 ChenYangTerms ChenYangModel::evaluate(const VectorXd& q, const VectorXd& qd) const {
   const int n = n_;

@@ -9,7 +9,7 @@ namespace mbgen {
 
 Model build_model(const ResolvedModel& resolved) {
   Model model;
-  const int n = resolved.dof();
+  const int n = resolved.nv();
   model.nv = n;
   model.name = resolved.name;
   model.gravity = resolved.gravity;

@@ -98,7 +98,7 @@ ExportLayout export_layout(const ResolvedModel& model, const ExportOptions& opti
   layout.model_name = model.name;
   layout.floating = options.floating_base;
   layout.up = up_of(model);
-  const int n = model.dof();
+  const int n = model.nv();
   if (options.floating_base && !(model.fixed_body.mass > 0.0))
     layout.replaced_joint = joint_to_replace(model);
 

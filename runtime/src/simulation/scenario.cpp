@@ -50,7 +50,7 @@ void check_time_steps(const Scenario& scenario, int n, Setup& s) {
 
 Setup prepare(const ResolvedModel& model, const Scenario& scenario) {
   Setup s;
-  s.n = model.dof();
+  s.n = model.nv();
   const int n = s.n;
   if (n < 1) throw ScenarioError("the model has no joints to control");
   if (n > kMaxDof)

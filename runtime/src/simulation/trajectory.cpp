@@ -203,7 +203,7 @@ std::shared_ptr<Trajectory> gait_trajectory(const ResolvedModel& model, double a
     throw ScenarioError("the gait trajectory needs legs (a joint with a horizontal axis whose "
                         "parent joint has a vertical axis), and " + model.name + " has none");
   }
-  return std::make_shared<GaitTrajectory>(model.dof(), std::move(legs), amplitude, frequency,
+  return std::make_shared<GaitTrajectory>(model.nv(), std::move(legs), amplitude, frequency,
                                           phase);
 }
 

@@ -779,7 +779,7 @@ std::vector<int> add_joints(const std::vector<ModuleEntry>& entries,
       body_of[i] = parent_body;
     } else {
       ResolvedJoint joint;
-      joint.index = model.dof();
+      joint.index = model.nv();
       joint.name = e.id;
       joint.parent = parent_body;
       joint.type = type.joint.type;
@@ -813,7 +813,7 @@ void lump_bodies(const std::vector<ModuleEntry>& entries, const std::vector<Rigi
     body(body_of[i]).mass += type.mass;
     first_moment[static_cast<std::size_t>(body_of[i] + 1)] += type.mass * com_world[i];
   }
-  for (int b = -1; b < model.dof(); ++b) {
+  for (int b = -1; b < model.nv(); ++b) {
     BodyInertia& lumped = body(b);
     if (lumped.mass > 0.0) {
       lumped.com = first_moment[static_cast<std::size_t>(b + 1)] / lumped.mass;
@@ -830,7 +830,7 @@ void lump_bodies(const std::vector<ModuleEntry>& entries, const std::vector<Rigi
     lumped.inertia += pose[i].R * type.inertia * pose[i].R.transpose() +
                       type.mass * (d.squaredNorm() * Matrix3::Identity() - d * d.transpose());
   }
-  for (int b = -1; b < model.dof(); ++b) {
+  for (int b = -1; b < model.nv(); ++b) {
     const Matrix3 I = body(b).inertia;
     body(b).inertia = 0.5 * (I + I.transpose());
   }

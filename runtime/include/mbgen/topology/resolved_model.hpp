@@ -70,7 +70,7 @@ struct ResolvedModel {
   // floating-base export. Only from topologies (a resolved-model file does not carry it).
   BodyInertia fixed_body;
 
-  int dof() const { return static_cast<int>(joints.size()); }
+  int nv() const { return static_cast<int>(joints.size()); }
   double total_mass() const;         // of all moving bodies (locked-to-world parts excluded)
 };
 
