@@ -1,16 +1,18 @@
-// Time per call of mbgen's recursive runtime and of orocos KDL (1.5) on the same resolved models:
-// snakes of 2..24 backbone modules built by mbgen's own topology machinery, and the four-legged
-// organism of examples/topologies/quadruped.json. Benchmark names are
-// <function>/<engine>/<model>; the label says which KDL routine was timed. scripts/bench.sh runs
-// this and turns the result into docs/benchmarks.md.
-#include "mbgen/dynamics/dynamics.hpp"
-#include "mbgen/dynamics/model.hpp"
+// Time per call of mbgen's numeric runtime (tree/*.hpp through NumericModel, the interface the
+// controllers call), of the generated code (compiled -O2, double), of orocos KDL 1.5 and of
+// MuJoCo 2.2.2 on the same resolved models and states: the snakes of 5, 12 and 24 backbones,
+// the four-legged organism of examples/topologies/quadruped.json and random trees. Benchmark
+// names are <function>/<engine>/<model>; the label says which routine was timed.
+// scripts/bench.sh runs this and turns the result into docs/benchmarks.md.
+#include "mbgen/dynamics/numeric_model.hpp"
+#include "mbgen/generator/compiled_model.hpp"
 #include "mbgen/topology/model_io.hpp"
 #include "support/kdl_model.hpp"
 #include "support/random_models.hpp"
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <functional>
@@ -39,60 +41,97 @@ std::string snake_topology(int n) {
 }
 
 struct State {
-  Eigen::VectorXd q, qd, qdd, tau;
+  std::vector<double> q, qd, qdd, tau;
   KDL::JntArray kq, kqd, kqdd, ktau;  // the same in KDL's order (tree order for trees)
 };
 
-// One model with both engines' workspaces and a pool of random states (fixed seed) that the
+using F1 = void (*)(const double*, double*);
+using F2 = void (*)(const double*, const double*, double*);
+using F3 = void (*)(const double*, const double*, const double*, double*);
+using F3x2 = void (*)(const double*, const double*, const double*, double*, double*);
+
+// The generated C functions themselves, called without conversion.
+struct Generated {
+  std::shared_ptr<mbgen::generator::CompiledModel> compiled;
+  F1 mass_matrix = nullptr;
+  F2 bias = nullptr, coriolis = nullptr;
+  F3 inverse_dynamics = nullptr, forward_dynamics = nullptr;
+  F3x2 derivatives = nullptr;
+};
+
+// One model with every engine's workspace and a pool of random states (fixed seed) that the
 // timing loops cycle through, so that no engine sees the same q twice in a row (KDL caches a
 // joint's rotation while q stays the same).
 struct Case {
   std::string name;
   mbgen::ResolvedModel resolved;
-  mbgen::Model model;
-  std::unique_ptr<mbgen::Data> data;
+  std::unique_ptr<mbgen::NumericModel> numeric;
+  std::unique_ptr<Generated> generated;   // null when not generated for this model
   std::unique_ptr<KdlDynamics> kdl;
   std::vector<State> states;
+  std::vector<double> out, out2;
   // KDL buffers.
-  KDL::JntArray zero, unit, out, out2;
+  KDL::JntArray zero, unit, kout, kout2;
   KDL::JntSpaceInertiaMatrix H;
   Eigen::MatrixXd M_tree;
   Eigen::LDLT<Eigen::MatrixXd> ldlt;
 
-  Case(std::string case_name, mbgen::ResolvedModel r) : name(std::move(case_name)),
-      resolved(std::move(r)) {
-    model = mbgen::build_model(resolved);
-    data = std::make_unique<mbgen::Data>(model);
+  Case(std::string case_name, mbgen::ResolvedModel r)
+      : name(std::move(case_name)), resolved(std::move(r)) {
+    numeric = std::make_unique<mbgen::NumericModel>(resolved);
     kdl = std::make_unique<KdlDynamics>(resolved);
-    const int n = model.nv;
+    const int n = resolved.dof();
     const auto un = static_cast<unsigned>(n);
+    out.assign(static_cast<std::size_t>(4 * n * n), 0.0);
+    out2 = out;
     zero = KDL::JntArray(un);
     unit = KDL::JntArray(un);
-    out = KDL::JntArray(un);
-    out2 = KDL::JntArray(un);
+    kout = KDL::JntArray(un);
+    kout2 = KDL::JntArray(un);
     H = KDL::JntSpaceInertiaMatrix(un);
     M_tree = Eigen::MatrixXd::Zero(n, n);
     ldlt = Eigen::LDLT<Eigen::MatrixXd>(n);
     std::mt19937 rng(20240601);
     for (int k = 0; k < 64; ++k) {
       State s;
-      s.q = mbgen::testing::random_vector(rng, n, 1.0);
-      s.qd = mbgen::testing::random_vector(rng, n, 1.0);
-      s.qdd = mbgen::testing::random_vector(rng, n, 1.0);
-      s.tau = mbgen::testing::random_vector(rng, n, 1.0);
+      auto draw = [&] {
+        const Eigen::VectorXd v = mbgen::testing::random_vector(rng, n, 1.0);
+        return std::vector<double>(v.data(), v.data() + n);
+      };
+      s.q = draw();
+      s.qd = draw();
+      s.qdd = draw();
+      s.tau = draw();
       s.kq = s.kqd = s.kqdd = s.ktau = KDL::JntArray(un);
       for (int i = 0; i < n; ++i) {
         const auto j = static_cast<unsigned>(kdl->is_chain() ? i : kdl->tree_q_index()[i]);
-        s.kq(j) = s.q[i];
-        s.kqd(j) = s.qd[i];
-        s.kqdd(j) = s.qdd[i];
-        s.ktau(j) = s.tau[i];
+        const auto u = static_cast<std::size_t>(i);
+        s.kq(j) = s.q[u];
+        s.kqd(j) = s.qd[u];
+        s.kqdd(j) = s.qdd[u];
+        s.ktau(j) = s.tau[u];
       }
       states.push_back(std::move(s));
     }
   }
-  int dof() const { return model.nv; }
+  int dof() const { return resolved.dof(); }
   const State& state(std::size_t k) const { return states[k % states.size()]; }
+
+  void generate() {
+    mbgen::generator::GenerateOptions options;
+    options.command_line = "bench_dynamics";
+    mbgen::generator::CompileOptions compile;
+    compile.optimisation = "-O2";
+    auto g = std::make_unique<Generated>();
+    g->compiled = mbgen::generator::CompiledModel::build(resolved, options, compile);
+    g->mass_matrix = reinterpret_cast<F1>(g->compiled->symbol("mass_matrix"));
+    g->bias = reinterpret_cast<F2>(g->compiled->symbol("bias"));
+    g->coriolis = reinterpret_cast<F2>(g->compiled->symbol("coriolis"));
+    g->inverse_dynamics = reinterpret_cast<F3>(g->compiled->symbol("inverse_dynamics"));
+    g->forward_dynamics = reinterpret_cast<F3>(g->compiled->symbol("forward_dynamics"));
+    g->derivatives = reinterpret_cast<F3x2>(g->compiled->symbol("inverse_dynamics_derivatives"));
+    generated = std::move(g);
+  }
 };
 
 void check(int code, const char* what) {
@@ -106,8 +145,8 @@ void kdl_tree_mass(Case& c, const State& s) {
   for (unsigned j = 0; j < c.unit.rows(); ++j) {
     c.unit.data.setZero();
     c.unit(j) = 1.0;
-    check(solver.CartToJnt(s.kq, c.zero, c.unit, none, c.out), "TreeIdSolver_RNE");
-    c.M_tree.col(j) = c.out.data;
+    check(solver.CartToJnt(s.kq, c.zero, c.unit, none, c.kout), "TreeIdSolver_RNE");
+    c.M_tree.col(j) = c.kout.data;
   }
 }
 
@@ -116,7 +155,11 @@ using Body = std::function<void(Case&, const State&)>;
 void run(benchmark::State& st, Case& c, const Body& body) {
   std::size_t k = 0;
   try {
-    for (auto _ : st) body(c, c.state(k++));
+    for (auto _ : st) {
+      body(c, c.state(k++));
+      benchmark::DoNotOptimize(c.out.data());
+      benchmark::ClobberMemory();
+    }
   } catch (const std::exception& e) {
     st.SkipWithError(e.what());
     return;
@@ -124,139 +167,190 @@ void run(benchmark::State& st, Case& c, const Body& body) {
   st.counters["dof"] = c.dof();
 }
 
-// Registers <function>/<engine>/<case>, labelled with the routine that is timed.
-void add(Case& c, const std::string& function, const std::string& engine,
-         const std::string& label, Body body) {
-  benchmark::RegisterBenchmark((function + "/" + engine + "/" + c.name).c_str(),
-                               [&c, body, label](benchmark::State& st) {
-                                 st.SetLabel(label);
-                                 run(st, c, body);
-                               });
-}
+using Add = std::function<void(const std::string&, const std::string&, const std::string&,
+                               Body)>;
 
-// mbgen: every call recomputes its kinematics from q (no caching between calls).
-void register_mbgen(Case& c) {
-  add(c, "mass_matrix", "mbgen", "mass_matrix (CRBA)", [](Case& c, const State& s) {
-    benchmark::DoNotOptimize(mbgen::mass_matrix(c.model, *c.data, s.q).data());
-    benchmark::ClobberMemory();
+void register_numeric(const Add& add) {
+  add("mass_matrix", "numeric", "CRBA (world frame)", [](Case& c, const State& s) {
+    c.numeric->mass_matrix(s.q.data(), c.out.data());
   });
-  add(c, "bias", "mbgen", "bias_forces (RNEA, q''=0)", [](Case& c, const State& s) {
-    benchmark::DoNotOptimize(mbgen::bias_forces(c.model, *c.data, s.q, s.qd).data());
-    benchmark::ClobberMemory();
+  add("bias", "numeric", "RNEA (q''=0)", [](Case& c, const State& s) {
+    c.numeric->bias(s.q.data(), s.qd.data(), c.out.data());
   });
-  add(c, "inverse_dynamics", "mbgen", "inverse_dynamics (RNEA)", [](Case& c, const State& s) {
-    benchmark::DoNotOptimize(mbgen::inverse_dynamics(c.model, *c.data, s.q, s.qd, s.qdd).data());
-    benchmark::ClobberMemory();
+  add("inverse_dynamics", "numeric", "RNEA", [](Case& c, const State& s) {
+    c.numeric->inverse_dynamics(s.q.data(), s.qd.data(), s.qdd.data(), c.out.data());
   });
-  add(c, "forward_dynamics", "mbgen", "forward_dynamics (CRBA + sparse LTDL)",
+  add("forward_dynamics", "numeric", "ABA or RNEA + CRBA + sparse LTDL",
       [](Case& c, const State& s) {
-        benchmark::DoNotOptimize(
-            mbgen::forward_dynamics(c.model, *c.data, s.q, s.qd, s.tau).data());
-        benchmark::ClobberMemory();
+        c.numeric->forward_dynamics(s.q.data(), s.qd.data(), s.tau.data(), c.out.data());
       });
-  add(c, "coriolis_matrix", "mbgen", "coriolis_matrix", [](Case& c, const State& s) {
-    benchmark::DoNotOptimize(mbgen::coriolis_matrix(c.model, *c.data, s.q, s.qd).data());
-    benchmark::ClobberMemory();
+  add("coriolis_matrix", "numeric", "world-frame sweep", [](Case& c, const State& s) {
+    c.numeric->coriolis(s.q.data(), s.qd.data(), c.out.data());
   });
-  add(c, "inverse_dynamics_derivatives", "mbgen", "inverse_dynamics_derivatives",
+  add("inverse_dynamics_derivatives", "numeric", "world-frame sweep",
       [](Case& c, const State& s) {
-        mbgen::inverse_dynamics_derivatives(c.model, *c.data, s.q, s.qd, s.qdd);
-        benchmark::DoNotOptimize(c.data->dtau_dq.data());
-        benchmark::DoNotOptimize(c.data->dtau_dqd.data());
-        benchmark::ClobberMemory();
+        c.numeric->inverse_dynamics_derivatives(s.q.data(), s.qd.data(), s.qdd.data(),
+                                                c.out.data(), c.out2.data());
       });
 }
 
-// KDL on a chain: its chain solvers.
-void register_kdl_chain(Case& c) {
-  add(c, "mass_matrix", "kdl", "ChainDynParam::JntToMass", [](Case& c, const State& s) {
+void register_generated(const Add& add) {
+  const std::string label = "generated C, -O2";
+  add("mass_matrix", "generated", label, [](Case& c, const State& s) {
+    c.generated->mass_matrix(s.q.data(), c.out.data());
+  });
+  add("bias", "generated", label, [](Case& c, const State& s) {
+    c.generated->bias(s.q.data(), s.qd.data(), c.out.data());
+  });
+  add("inverse_dynamics", "generated", label, [](Case& c, const State& s) {
+    c.generated->inverse_dynamics(s.q.data(), s.qd.data(), s.qdd.data(), c.out.data());
+  });
+  add("forward_dynamics", "generated", label, [](Case& c, const State& s) {
+    c.generated->forward_dynamics(s.q.data(), s.qd.data(), s.tau.data(), c.out.data());
+  });
+  add("coriolis_matrix", "generated", label, [](Case& c, const State& s) {
+    c.generated->coriolis(s.q.data(), s.qd.data(), c.out.data());
+  });
+  add("inverse_dynamics_derivatives", "generated", label, [](Case& c, const State& s) {
+    c.generated->derivatives(s.q.data(), s.qd.data(), s.qdd.data(), c.out.data(),
+                             c.out2.data());
+  });
+}
+
+void register_kdl_chain(const Add& add) {
+  add("mass_matrix", "kdl", "ChainDynParam::JntToMass", [](Case& c, const State& s) {
     check(c.kdl->chain_solvers().dyn_param.JntToMass(s.kq, c.H), "JntToMass");
     benchmark::DoNotOptimize(c.H.data.data());
-    benchmark::ClobberMemory();
   });
-  add(c, "bias", "kdl", "ChainDynParam::JntToCoriolis + JntToGravity",
+  add("bias", "kdl", "ChainDynParam::JntToCoriolis + JntToGravity",
       [](Case& c, const State& s) {
         auto& dyn = c.kdl->chain_solvers().dyn_param;
-        check(dyn.JntToCoriolis(s.kq, s.kqd, c.out), "JntToCoriolis");
-        check(dyn.JntToGravity(s.kq, c.out2), "JntToGravity");
-        c.out2.data += c.out.data;
-        benchmark::DoNotOptimize(c.out2.data.data());
-        benchmark::ClobberMemory();
+        check(dyn.JntToCoriolis(s.kq, s.kqd, c.kout), "JntToCoriolis");
+        check(dyn.JntToGravity(s.kq, c.kout2), "JntToGravity");
+        c.kout2.data += c.kout.data;
+        benchmark::DoNotOptimize(c.kout2.data.data());
       });
-  add(c, "inverse_dynamics", "kdl", "ChainIdSolver_RNE", [](Case& c, const State& s) {
+  add("inverse_dynamics", "kdl", "ChainIdSolver_RNE", [](Case& c, const State& s) {
     auto& cs = c.kdl->chain_solvers();
-    check(cs.id.CartToJnt(s.kq, s.kqd, s.kqdd, cs.no_wrenches, c.out), "ChainIdSolver_RNE");
-    benchmark::DoNotOptimize(c.out.data.data());
-    benchmark::ClobberMemory();
+    check(cs.id.CartToJnt(s.kq, s.kqd, s.kqdd, cs.no_wrenches, c.kout), "ChainIdSolver_RNE");
+    benchmark::DoNotOptimize(c.kout.data.data());
   });
-  add(c, "forward_dynamics", "kdl", "ChainFdSolver_RNE", [](Case& c, const State& s) {
+  add("forward_dynamics", "kdl", "ChainFdSolver_RNE", [](Case& c, const State& s) {
     auto& cs = c.kdl->chain_solvers();
-    check(cs.fd.CartToJnt(s.kq, s.kqd, s.ktau, cs.no_wrenches, c.out), "ChainFdSolver_RNE");
-    benchmark::DoNotOptimize(c.out.data.data());
-    benchmark::ClobberMemory();
+    check(cs.fd.CartToJnt(s.kq, s.kqd, s.ktau, cs.no_wrenches, c.kout), "ChainFdSolver_RNE");
+    benchmark::DoNotOptimize(c.kout.data.data());
   });
 }
 
-// KDL on a tree: TreeIdSolver_RNE, which also builds the mass matrix column by column.
-void register_kdl_tree(Case& c) {
-  add(c, "mass_matrix", "kdl", "n x TreeIdSolver_RNE (no tree mass matrix in KDL 1.5)",
+void register_kdl_tree(const Add& add) {
+  add("mass_matrix", "kdl", "n x TreeIdSolver_RNE (no tree mass matrix in KDL 1.5)",
       [](Case& c, const State& s) {
         kdl_tree_mass(c, s);
         benchmark::DoNotOptimize(c.M_tree.data());
-        benchmark::ClobberMemory();
       });
-  add(c, "bias", "kdl", "TreeIdSolver_RNE (q''=0)", [](Case& c, const State& s) {
+  add("bias", "kdl", "TreeIdSolver_RNE (q''=0)", [](Case& c, const State& s) {
     auto& ts = c.kdl->tree_solvers();
-    check(ts.id.CartToJnt(s.kq, s.kqd, c.zero, ts.no_wrenches, c.out), "TreeIdSolver_RNE");
-    benchmark::DoNotOptimize(c.out.data.data());
-    benchmark::ClobberMemory();
+    check(ts.id.CartToJnt(s.kq, s.kqd, c.zero, ts.no_wrenches, c.kout), "TreeIdSolver_RNE");
+    benchmark::DoNotOptimize(c.kout.data.data());
   });
-  add(c, "inverse_dynamics", "kdl", "TreeIdSolver_RNE", [](Case& c, const State& s) {
+  add("inverse_dynamics", "kdl", "TreeIdSolver_RNE", [](Case& c, const State& s) {
     auto& ts = c.kdl->tree_solvers();
-    check(ts.id.CartToJnt(s.kq, s.kqd, s.kqdd, ts.no_wrenches, c.out), "TreeIdSolver_RNE");
-    benchmark::DoNotOptimize(c.out.data.data());
-    benchmark::ClobberMemory();
+    check(ts.id.CartToJnt(s.kq, s.kqd, s.kqdd, ts.no_wrenches, c.kout), "TreeIdSolver_RNE");
+    benchmark::DoNotOptimize(c.kout.data.data());
   });
-  add(c, "forward_dynamics", "kdl",
+  add("forward_dynamics", "kdl",
       "M^-1 (tau - b): n x TreeIdSolver_RNE for M, TreeIdSolver_RNE for b, Eigen LDLT",
       [](Case& c, const State& s) {
         kdl_tree_mass(c, s);
         auto& ts = c.kdl->tree_solvers();
-        check(ts.id.CartToJnt(s.kq, s.kqd, c.zero, ts.no_wrenches, c.out), "TreeIdSolver_RNE");
-        c.out.data = s.ktau.data - c.out.data;
+        check(ts.id.CartToJnt(s.kq, s.kqd, c.zero, ts.no_wrenches, c.kout), "TreeIdSolver_RNE");
+        c.kout.data = s.ktau.data - c.kout.data;
         c.ldlt.compute(c.M_tree);
-        c.out2.data = c.ldlt.solve(c.out.data);
-        benchmark::DoNotOptimize(c.out2.data.data());
-        benchmark::ClobberMemory();
+        c.kout2.data = c.ldlt.solve(c.kout.data);
+        benchmark::DoNotOptimize(c.kout2.data.data());
       });
 }
 
 void register_case(Case& c) {
-  register_mbgen(c);
-  if (c.kdl->is_chain())
-    register_kdl_chain(c);
-  else
-    register_kdl_tree(c);
+  const Add add = [&c](const std::string& function, const std::string& engine,
+                       const std::string& label, Body body) {
+    benchmark::RegisterBenchmark((function + "/" + engine + "/" + c.name).c_str(),
+                                 [&c, body, label](benchmark::State& st) {
+                                   st.SetLabel(label);
+                                   run(st, c, body);
+                                 });
+  };
+  register_numeric(add);
+  if (c.generated) register_generated(add);
+  if (c.kdl->is_chain()) {
+    register_kdl_chain(add);
+  } else {
+    register_kdl_tree(add);
+  }
 }
 
-// Before timing anything, make sure both engines compute the same thing on this model.
+double relative_difference(const std::vector<double>& a, const Eigen::MatrixXd& b_matrix) {
+  const Eigen::MatrixXd b = b_matrix;
+  double worst = 0.0, scale = 1.0;
+  for (Eigen::Index i = 0; i < b.size(); ++i) scale = std::max(scale, std::abs(b.data()[i]));
+  for (Eigen::Index i = 0; i < b.size(); ++i)
+    worst = std::max(worst, std::abs(a[static_cast<std::size_t>(i)] - b.data()[i]));
+  return worst / scale;
+}
+
+// Before timing anything, make sure every engine computes the same thing on this model: the
+// numeric runtime against KDL (M, b, ID) and against the generated code (all six functions).
 bool engines_agree(Case& c) {
   const State& s = c.state(0);
+  const int n = c.dof();
   const double tol = 1e-9;
-  auto rel = [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-    return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
-  };
-  const double e_M = rel(mbgen::mass_matrix(c.model, *c.data, s.q), c.kdl->mass_matrix(s.q));
-  const double e_b = rel(mbgen::bias_forces(c.model, *c.data, s.q, s.qd), c.kdl->bias(s.q, s.qd));
-  const double e_id = rel(mbgen::inverse_dynamics(c.model, *c.data, s.q, s.qd, s.qdd),
-                          c.kdl->inverse_dynamics(s.q, s.qd, s.qdd));
-  if (e_M > tol || e_b > tol || e_id > tol) {
-    std::fprintf(stderr,
-                 "bench_dynamics: %s: mbgen and KDL disagree (M %.3g, bias %.3g, ID %.3g)\n",
-                 c.name.c_str(), e_M, e_b, e_id);
-    return false;
+  std::vector<double> a(static_cast<std::size_t>(n * n)), b(a.size()), d(a.size());
+  const Eigen::Map<const Eigen::VectorXd> q(s.q.data(), n), qd(s.qd.data(), n),
+      qdd(s.qdd.data(), n);
+  std::vector<std::pair<std::string, double>> errors;
+  c.numeric->mass_matrix(s.q.data(), a.data());
+  errors.emplace_back("M vs KDL", relative_difference(a, c.kdl->mass_matrix(q)));
+  c.numeric->bias(s.q.data(), s.qd.data(), a.data());
+  errors.emplace_back("bias vs KDL", relative_difference(a, c.kdl->bias(q, qd)));
+  c.numeric->inverse_dynamics(s.q.data(), s.qd.data(), s.qdd.data(), a.data());
+  errors.emplace_back("ID vs KDL", relative_difference(a, c.kdl->inverse_dynamics(q, qd, qdd)));
+  if (c.generated) {
+    const Generated& g = *c.generated;
+    auto both = [&](const char* what, auto numeric, auto generated, std::size_t size) {
+      numeric(a.data());
+      generated(b.data());
+      double worst = 0.0, scale = 1.0;
+      for (std::size_t i = 0; i < size; ++i) scale = std::max(scale, std::abs(b[i]));
+      for (std::size_t i = 0; i < size; ++i) worst = std::max(worst, std::abs(a[i] - b[i]));
+      errors.emplace_back(what, worst / scale);
+    };
+    const auto nn = static_cast<std::size_t>(n * n), n1 = static_cast<std::size_t>(n);
+    both("M vs generated", [&](double* o) { c.numeric->mass_matrix(s.q.data(), o); },
+         [&](double* o) { g.mass_matrix(s.q.data(), o); }, nn);
+    both("bias vs generated", [&](double* o) { c.numeric->bias(s.q.data(), s.qd.data(), o); },
+         [&](double* o) { g.bias(s.q.data(), s.qd.data(), o); }, n1);
+    both("C vs generated", [&](double* o) { c.numeric->coriolis(s.q.data(), s.qd.data(), o); },
+         [&](double* o) { g.coriolis(s.q.data(), s.qd.data(), o); }, nn);
+    both("FD vs generated",
+         [&](double* o) { c.numeric->forward_dynamics(s.q.data(), s.qd.data(), s.tau.data(), o); },
+         [&](double* o) { g.forward_dynamics(s.q.data(), s.qd.data(), s.tau.data(), o); }, n1);
+    both("dID/dq vs generated",
+         [&](double* o) {
+           c.numeric->inverse_dynamics_derivatives(s.q.data(), s.qd.data(), s.qdd.data(), o,
+                                                   d.data());
+         },
+         [&](double* o) { g.derivatives(s.q.data(), s.qd.data(), s.qdd.data(), o, d.data()); },
+         nn);
   }
-  return true;
+  bool ok = true;
+  for (const auto& [what, error] : errors) {
+    if (error > tol) {
+      std::fprintf(stderr, "bench_dynamics: %s: %s differs by %.3g (relative)\n",
+                   c.name.c_str(), what.c_str(), error);
+      ok = false;
+    }
+  }
+  return ok;
 }
 
 }  // namespace
@@ -268,31 +362,33 @@ int main(int argc, char** argv) {
 
   std::vector<std::unique_ptr<Case>> cases;
   int status = 0;
-  for (int n : {2, 4, 8, 12, 16, 24}) {
-    const std::string name = "snake" + std::to_string(n);
+  auto add_case = [&](const std::string& name, const std::function<mbgen::ResolvedModel()>& make,
+                      bool generate) {
     try {
-      cases.push_back(
-          std::make_unique<Case>(name, mbgen::load_model_text(snake_topology(n), name + ".json")));
+      cases.push_back(std::make_unique<Case>(name, make()));
+      if (generate) cases.back()->generate();
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "bench_dynamics: cannot build %s: %s\n", name.c_str(), e.what());
+      std::fprintf(stderr, "bench_dynamics: cannot set up %s: %s\n", name.c_str(), e.what());
       status = 2;
     }
+  };
+  for (int n : {5, 12, 24}) {
+    const std::string name = "snake" + std::to_string(n);
+    add_case(name, [&] { return mbgen::load_model_text(snake_topology(n), name + ".json"); },
+             true);
   }
-  const std::string quadruped =
-      std::string(MBGEN_SOURCE_DIR) + "/examples/topologies/quadruped.json";
-  try {
-    cases.push_back(std::make_unique<Case>("quadruped", mbgen::load_model_file(quadruped)));
-  } catch (const std::exception& e) {
-    // Keep going with the snakes, but say so loudly and fail at the end.
-    static std::string message;
-    message = "cannot load the quadruped from " + quadruped + ": " + e.what();
-    std::fprintf(stderr, "bench_dynamics: %s\n", message.c_str());
-    benchmark::RegisterBenchmark("quadruped/missing", [](benchmark::State& st) {
-      st.SkipWithError(message.c_str());
-      for (auto _ : st) {
-      }
-    });
-    status = 2;
+  add_case("quadruped", [] {
+    return mbgen::load_model_file(std::string(MBGEN_SOURCE_DIR) +
+                                  "/examples/topologies/quadruped.json");
+  }, true);
+  // Random trees (tests/support/random_models.hpp): generic axes, prismatic joints, joints
+  // listed breadth-first. Their generated code is too large to be worth compiling.
+  for (int n : {12, 24}) {
+    add_case("tree" + std::to_string(n), [n] {
+      mbgen::testing::RandomTreeOptions options;
+      options.dof = n;
+      return mbgen::testing::random_tree(7000u + static_cast<unsigned>(n), options);
+    }, false);
   }
   for (auto& c : cases) {
     if (!engines_agree(*c)) status = 3;

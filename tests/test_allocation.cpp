@@ -50,7 +50,6 @@ TEST(AllocationTest, EvaluationFunctionsNeverAllocate) {
                           tau = testing::random_vector(rng, n), v = testing::random_vector(rng, n);
     double energy = 0.0;
     const long count = allocations_during([&] {
-      forward_kinematics(model, data, q);
       inverse_dynamics(model, data, q, qd, qdd);
       bias_forces(model, data, q, qd);
       gravity_forces(model, data, q);

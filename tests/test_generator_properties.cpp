@@ -7,6 +7,7 @@
 #include "mbgen/generator/c_printer.hpp"
 #include "mbgen/generator/compiled_model.hpp"
 #include "mbgen/generator/function_registry.hpp"
+#include "mbgen/spatial/rigid_motion.hpp"
 #include "mbgen/topology/model_io.hpp"
 #include "support/compare.hpp"
 #include "support/random_models.hpp"

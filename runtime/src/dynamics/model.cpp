@@ -7,71 +7,98 @@
 
 namespace mbgen {
 
-Model build_model(const ResolvedModel& resolved) {
-  Model model;
-  const int n = resolved.nv();
-  model.nv = n;
-  model.name = resolved.name;
-  model.gravity = resolved.gravity;
-  model.base_acceleration = stack(-resolved.gravity, Vector3::Zero());
+std::vector<tree::JointSpec> tree_joint_specs(const ResolvedModel& resolved) {
   const double inf = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < n; ++i) {
-    const ResolvedJoint& joint = resolved.joints[static_cast<std::size_t>(i)];
-    if (joint.parent < -1 || joint.parent >= i) {
-      throw std::invalid_argument("joint " + std::to_string(i) + " (" + joint.name +
-                                  "): its parent " + std::to_string(joint.parent) +
-                                  " does not come before it");
+  std::vector<tree::JointSpec> specs;
+  for (const ResolvedJoint& joint : resolved.joints) {
+    tree::JointSpec s{};
+    s.parent = joint.parent;
+    s.type = joint.type == JointType::Revolute ? tree::kRevolute : tree::kPrismatic;
+    const Eigen::Matrix3d& I = joint.body.inertia;
+    for (int k = 0; k < 3; ++k) {
+      s.axis[k] = joint.axis[k];
+      s.point[k] = joint.point[k];
+      s.com[k] = joint.body.com[k];
     }
-    if (!(joint.axis.norm() > 0.0)) {
-      throw std::invalid_argument("joint " + std::to_string(i) + " (" + joint.name +
-                                  "): zero axis");
-    }
-    const Vector3 axis = joint.axis.normalized();
-    model.parent.push_back(joint.parent);
-    model.joint_type.push_back(joint.type);
-    model.axis.push_back(axis);
-    model.point.push_back(joint.point);
-    model.S.push_back(joint.type == JointType::Revolute ? revolute_twist(axis, joint.point)
-                                                        : prismatic_twist(axis));
-    // Body frames coincide with the world at q = 0, so the resolved (world) com and inertia are
-    // already the body-frame values.
-    model.inertia.push_back(
-        SpatialInertia::from_body(joint.body.mass, joint.body.com, joint.body.inertia));
-    model.joint_name.push_back(joint.name);
-    model.lower_limit.push_back(joint.limits ? (*joint.limits)[0] : -inf);
-    model.upper_limit.push_back(joint.limits ? (*joint.limits)[1] : inf);
-    model.effort_limit.push_back(joint.effort ? *joint.effort : inf);
-    model.depth.push_back(joint.parent < 0 ? 0 : model.depth[static_cast<std::size_t>(joint.parent)] + 1);
+    s.mass = joint.body.mass;
+    const double inertia[6] = {I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2)};
+    for (int k = 0; k < 6; ++k) s.inertia[k] = inertia[k];
+    s.lower = joint.limits ? (*joint.limits)[0] : -inf;
+    s.upper = joint.limits ? (*joint.limits)[1] : inf;
+    s.effort = joint.effort ? *joint.effort : inf;
+    specs.push_back(s);
   }
+  return specs;
+}
+
+Model build_model(const ResolvedModel& resolved) {
+  const std::vector<tree::JointSpec> specs = tree_joint_specs(resolved);
+  const double gravity[3] = {resolved.gravity.x(), resolved.gravity.y(), resolved.gravity.z()};
+  auto tree_model = std::make_shared<TreeModel>();
+  const tree::BuildStatus status =
+      tree::build_model(specs.data(), static_cast<int>(specs.size()), gravity, *tree_model);
+  if (status.error != tree::kOk) {
+    std::string where = "model " + resolved.name;
+    if (status.joint >= 0) {
+      const ResolvedJoint& joint = resolved.joints[static_cast<std::size_t>(status.joint)];
+      where = "joint " + std::to_string(status.joint) + " (" + joint.name + ")";
+    }
+    std::string detail = tree::build_error_text(status.error);
+    if (status.error == tree::kTooManyJoints) {
+      detail = std::to_string(specs.size()) + " joints, more than the numeric runtime's " +
+               std::to_string(kNumericCapacity);
+    } else if (status.error == tree::kParentNotBefore) {
+      detail = "its parent " + std::to_string(specs[static_cast<std::size_t>(status.joint)].parent) +
+               " does not come before it";
+    }
+    throw std::invalid_argument(where + ": " + detail);
+  }
+  Model model;
+  model.nv = resolved.nv();
+  model.name = resolved.name;
+  for (const ResolvedJoint& joint : resolved.joints) model.joint_name.push_back(joint.name);
+  model.tree = std::move(tree_model);
   return model;
 }
 
-Data::Data(const Model& model) {
-  const auto n = static_cast<std::size_t>(model.nv);
-  X_parent.resize(n);
-  X_world.resize(n);
-  V.assign(n, Vector6::Zero());
-  A.assign(n, Vector6::Zero());
-  F.assign(n, Vector6::Zero());
-  dV.assign(n, Vector6::Zero());
-  dA.assign(n, Vector6::Zero());
-  dF.assign(n, Vector6::Zero());
-  V2.assign(n, Vector6::Zero());
-  Ic.resize(n);
-  const int nv = model.nv;
-  tau = Eigen::VectorXd::Zero(nv);
-  bias = Eigen::VectorXd::Zero(nv);
-  gravity_torque = Eigen::VectorXd::Zero(nv);
-  Cv = Eigen::VectorXd::Zero(nv);
-  qdd = Eigen::VectorXd::Zero(nv);
-  M = Eigen::MatrixXd::Zero(nv, nv);
-  C = Eigen::MatrixXd::Zero(nv, nv);
-  dtau_dq = Eigen::MatrixXd::Zero(nv, nv);
-  dtau_dqd = Eigen::MatrixXd::Zero(nv, nv);
-  dfdx = Eigen::MatrixXd::Zero(2 * nv, 2 * nv);
-  dfdu = Eigen::MatrixXd::Zero(2 * nv, nv);
-  LTDL = Eigen::MatrixXd::Zero(nv, nv);
-  work = Eigen::VectorXd::Zero(nv);
+Data::Data(const Model& model) : ws(std::make_unique<TreeWorkspace>()) {
+  const int n = model.nv;
+  tau = Eigen::VectorXd::Zero(n);
+  bias = Eigen::VectorXd::Zero(n);
+  gravity_torque = Eigen::VectorXd::Zero(n);
+  Cv = Eigen::VectorXd::Zero(n);
+  qdd = Eigen::VectorXd::Zero(n);
+  M = RowMatrix::Zero(n, n);
+  C = RowMatrix::Zero(n, n);
+  dtau_dq = RowMatrix::Zero(n, n);
+  dtau_dqd = RowMatrix::Zero(n, n);
+  dfdx = RowMatrix::Zero(2 * n, 2 * n);
+  dfdu = RowMatrix::Zero(2 * n, n);
+}
+
+Data::Data(const Data& other)
+    : ws(std::make_unique<TreeWorkspace>(*other.ws)), tau(other.tau), bias(other.bias),
+      gravity_torque(other.gravity_torque), Cv(other.Cv), qdd(other.qdd), M(other.M),
+      C(other.C), dtau_dq(other.dtau_dq), dtau_dqd(other.dtau_dqd), dfdx(other.dfdx),
+      dfdu(other.dfdu) {}
+
+Data& Data::operator=(const Data& other) {
+  if (this != &other) {
+    Data copy(other);
+    std::swap(ws, copy.ws);
+    tau.swap(copy.tau);
+    bias.swap(copy.bias);
+    gravity_torque.swap(copy.gravity_torque);
+    Cv.swap(copy.Cv);
+    qdd.swap(copy.qdd);
+    M.swap(copy.M);
+    C.swap(copy.C);
+    dtau_dq.swap(copy.dtau_dq);
+    dtau_dqd.swap(copy.dtau_dqd);
+    dfdx.swap(copy.dfdx);
+    dfdu.swap(copy.dfdu);
+  }
+  return *this;
 }
 
 }  // namespace mbgen
