@@ -1,6 +1,7 @@
 // The freestanding tree runtime (runtime/include/mbgen/dynamics/tree/) on its own: what
 // build_model rejects and how it says so, the frames it chooses for module trees, its two forward
-// dynamics algorithms against each other, and its float instantiation against its double one.
+// dynamics algorithms against each other, its sine and cosine against the C library, and its
+// float instantiation against its double one.
 // (Its results against KDL, Chen-Yang, the generated code and the laws of mechanics are in
 // test_kdl_crosscheck, test_dynamics, test_generator and test_physics, through the host API.)
 #include "mbgen/dynamics/model.hpp"
@@ -176,6 +177,34 @@ TEST(TreeForwardDynamicsTest, ArticulatedBodyAlgorithmAgreesWithTheFactorisation
       EXPECT_LT((aba - ltdl).cwiseAbs().maxCoeff() / scale, 1e-9) << label;
     }
   }
+}
+
+// The runtime's own sine and cosine (spatial.hpp) against the C library: within two units in the
+// last place on a dense grid of joint angles, on the reduction's quadrant boundaries, and (through
+// the library fallback) beyond its exact range, with NaN staying NaN.
+TEST(TreeSinCosTest, MatchesTheLibrary) {
+  std::vector<double> xs;
+  for (int k = -200000; k <= 200000; ++k) xs.push_back(k * 2.5e-4 + 1e-7 * (k % 7));
+  for (int j = -64; j <= 64; ++j) {
+    const double edge = (j + 0.5) * 1.5707963267948966;   // where j mod 4 changes
+    xs.insert(xs.end(), {edge, std::nextafter(edge, 0.0), std::nextafter(edge, 1e9)});
+  }
+  xs.insert(xs.end(), {0.0, -0.0, 1e-300, 999999.9, 1e6, -3e7, 1e300});
+  for (double x : xs) {
+    double s, c;
+    tree::sin_cos(x, &s, &c);
+    ASSERT_NEAR(s, std::sin(x), 2 * std::numeric_limits<double>::epsilon()) << x;
+    ASSERT_NEAR(c, std::cos(x), 2 * std::numeric_limits<double>::epsilon()) << x;
+    float sf, cf;
+    const float xf = static_cast<float>(x);
+    if (!std::isfinite(xf)) continue;   // 1e300
+    tree::sin_cos(xf, &sf, &cf);
+    ASSERT_NEAR(sf, std::sin(xf), 2 * std::numeric_limits<float>::epsilon()) << x;
+    ASSERT_NEAR(cf, std::cos(xf), 2 * std::numeric_limits<float>::epsilon()) << x;
+  }
+  double s, c;
+  tree::sin_cos(std::numeric_limits<double>::quiet_NaN(), &s, &c);
+  EXPECT_TRUE(std::isnan(s) && std::isnan(c));
 }
 
 // The same source in float: every function within float's accuracy of the double results,

@@ -16,7 +16,7 @@ namespace detail {
 
 // Rot_K A Rot_K^T for a symmetric A: the planar rotation of the (i, j) = (K+1, K+2) plane.
 template <int K, typename S>
-inline Sym3<S> rotated_about(S c, S s, const Sym3<S>& A) {
+MBGEN_TREE_INLINE Sym3<S> rotated_about(S c, S s, const Sym3<S>& A) {
   S m[3][3] = {{A.xx, A.xy, A.xz}, {A.xy, A.yy, A.yz}, {A.xz, A.yz, A.zz}};
   const int i = (K + 1) % 3, j = (K + 2) % 3;
   const S ii = m[i][i], jj = m[j][j], ij = m[i][j], ik = m[i][K], jk = m[j][K];
@@ -32,7 +32,7 @@ inline Sym3<S> rotated_about(S c, S s, const Sym3<S>& A) {
 
 // Rot_K B Rot_K^T for a general B.
 template <int K, typename S>
-inline Mat3<S> rotated_about(S c, S s, const Mat3<S>& B) {
+MBGEN_TREE_INLINE Mat3<S> rotated_about(S c, S s, const Mat3<S>& B) {
   const int i = (K + 1) % 3, j = (K + 2) % 3;
   Mat3<S> r = B;
   for (int col = 0; col < 3; ++col) {   // rows: Rot B
@@ -48,150 +48,166 @@ inline Mat3<S> rotated_about(S c, S s, const Mat3<S>& B) {
 }
 
 template <typename S>
-inline Mat3<S> rotated(const Mat3<S>& E, const Mat3<S>& B) {
-  Mat3<S> Et;
-  for (int row = 0; row < 3; ++row)
-    for (int col = 0; col < 3; ++col) Et.m[row][col] = E.m[col][row];
-  return E * B * Et;
+MBGEN_TREE_INLINE Mat3<S> transposed(const Mat3<S>& M);
+
+template <typename S>
+MBGEN_TREE_INLINE Mat3<S> rotated(const Mat3<S>& E, const Mat3<S>& B) {
+  return E * B * transposed(E);
 }
 
-// [p x] M for a general M (column by column).
 template <typename S>
-inline Mat3<S> skew_times(const Vec3<S>& p, const Mat3<S>& M) {
+MBGEN_TREE_INLINE Mat3<S> transposed(const Mat3<S>& M) {
   Mat3<S> r;
-  for (int col = 0; col < 3; ++col) {
-    const Vec3<S> x = cross(p, column(M, col));
-    r.m[0][col] = x.x;
-    r.m[1][col] = x.y;
-    r.m[2][col] = x.z;
-  }
+  for (int row = 0; row < 3; ++row)
+    for (int col = 0; col < 3; ++col) r.m[row][col] = M.m[col][row];
   return r;
 }
 
-template <typename S>
-inline Mat3<S> full(const Sym3<S>& A) {
-  const Mat3<S> r = {{{A.xx, A.xy, A.xz}, {A.xy, A.yy, A.yz}, {A.xz, A.yz, A.zz}}};
-  return r;
-}
-
-// An articulated inertia [[A, B], [B^T, Cm]] acting on motions (w, v).
-template <typename S>
-struct Articulated {
-  Sym3<S> A;
-  Mat3<S> B;
-  Sym3<S> Cm;
-};
-
-template <typename S>
-inline Force<S> operator*(const Articulated<S>& I, const Motion<S>& m) {
-  return force(I.A * m.w + I.B * m.v, transpose_times(I.B, m.w) + I.Cm * m.v);
-}
-
-// The same inertia in B_parent's coordinates: rotated by the joint (and E_i), then shifted by
-// the offset p of B_i's origin, with P = [p x]: A - B P + P B^T - P Cm P, B + P Cm, Cm.
-template <typename S, int C>
-Articulated<S> to_parent(const Model<S, C>& model, const Workspace<S, C>& ws, int i,
-                         Articulated<S> I) {
+// Adds the articulated inertia [[A, B], [B^T, Cm]] of body i, in B_i's coordinates, to its
+// parent's in B_parent's: rotated by the joint (and E_i), then shifted by the offset p of B_i's
+// origin. With P = [p x] the shift is B + P Cm, A + P B^T - (B + P Cm) P, Cm (Featherstone
+// 2008, 2.21); entry (a, b) of P X^T is (p x row_b(X))_a. A, B, Cm are overwritten.
+template <int K, typename S, int C>
+MBGEN_TREE_INLINE void add_to_parent(const Model<S, C>& model, Workspace<S, C>& ws, int i,
+                                     int parent) {
+  Sym3<S>& A = ws.IA_A[i];
+  Mat3<S>& B = ws.IA_B[i];
+  Sym3<S>& Cm = ws.IA_C[i];
   if (model.revolute[i]) {
     const S c = ws.cos_q[i], s = ws.sin_q[i];
-    switch (model.axis[i]) {
-      case 0: I.A = rotated_about<0>(c, s, I.A); I.B = rotated_about<0>(c, s, I.B);
-              I.Cm = rotated_about<0>(c, s, I.Cm); break;
-      case 1: I.A = rotated_about<1>(c, s, I.A); I.B = rotated_about<1>(c, s, I.B);
-              I.Cm = rotated_about<1>(c, s, I.Cm); break;
-      default: I.A = rotated_about<2>(c, s, I.A); I.B = rotated_about<2>(c, s, I.B);
-               I.Cm = rotated_about<2>(c, s, I.Cm); break;
-    }
+    A = rotated_about<K>(c, s, A);
+    B = rotated_about<K>(c, s, B);
+    Cm = rotated_about<K>(c, s, Cm);
   }
   if (model.rotated[i]) {
-    I.A = rotate(model.E[i], I.A);
-    I.B = rotated(model.E[i], I.B);
-    I.Cm = rotate(model.E[i], I.Cm);
+    A = rotate(model.E[i], A);
+    B = rotated(model.E[i], B);
+    Cm = rotate(model.E[i], Cm);
   }
   const Vec3<S>& p = ws.offset[i];
-  const Mat3<S> PC = skew_times(p, full(I.Cm));
-  Mat3<S> BT;
-  for (int row = 0; row < 3; ++row)
-    for (int col = 0; col < 3; ++col) BT.m[row][col] = I.B.m[col][row];
-  const Mat3<S> PBt = skew_times(p, BT);          // P B^T; -B P = (P B^T)^T
-  Mat3<S> PCt;                                   // (P Cm)^T = -Cm P
-  for (int row = 0; row < 3; ++row)
-    for (int col = 0; col < 3; ++col) PCt.m[row][col] = PC.m[col][row];
-  const Mat3<S> PCP = skew_times(p, PCt);        // -P Cm P
-  Articulated<S> r;
-  r.A.xx = I.A.xx + S(2) * PBt.m[0][0] + PCP.m[0][0];
-  r.A.yy = I.A.yy + S(2) * PBt.m[1][1] + PCP.m[1][1];
-  r.A.zz = I.A.zz + S(2) * PBt.m[2][2] + PCP.m[2][2];
-  r.A.xy = I.A.xy + PBt.m[0][1] + PBt.m[1][0] + PCP.m[0][1];
-  r.A.xz = I.A.xz + PBt.m[0][2] + PBt.m[2][0] + PCP.m[0][2];
-  r.A.yz = I.A.yz + PBt.m[1][2] + PBt.m[2][1] + PCP.m[1][2];
-  for (int row = 0; row < 3; ++row)
-    for (int col = 0; col < 3; ++col) r.B.m[row][col] = I.B.m[row][col] + PC.m[row][col];
-  r.Cm = I.Cm;
-  return r;
+  const Vec3<S> Cx = vec3(Cm.xx, Cm.xy, Cm.xz), Cy = vec3(Cm.xy, Cm.yy, Cm.yz),
+                Cz = vec3(Cm.xz, Cm.yz, Cm.zz);
+  const Vec3<S> PCx = cross(p, Cx), PCy = cross(p, Cy), PCz = cross(p, Cz);   // columns of P Cm
+  Vec3<S> row[3], row_p[3];
+  Mat3<S>& Bp = ws.IA_B[parent];
+  for (int a = 0; a < 3; ++a) {
+    row[a] = vec3(B.m[a][0], B.m[a][1], B.m[a][2]);
+    const Vec3<S> shifted = row[a] + vec3(component(PCx, a), component(PCy, a), component(PCz, a));
+    Bp.m[a][0] += shifted.x;
+    Bp.m[a][1] += shifted.y;
+    Bp.m[a][2] += shifted.z;
+    row_p[a] = shifted;
+  }
+  const Vec3<S> u0 = cross(p, row[0]), u1 = cross(p, row[1]), u2 = cross(p, row[2]);
+  const Vec3<S> w0 = cross(p, row_p[0]), w1 = cross(p, row_p[1]), w2 = cross(p, row_p[2]);
+  Sym3<S>& Ap = ws.IA_A[parent];
+  Ap.xx += A.xx + u0.x + w0.x;
+  Ap.yy += A.yy + u1.y + w1.y;
+  Ap.zz += A.zz + u2.z + w2.z;
+  Ap.xy += A.xy + u1.x + w0.y;
+  Ap.xz += A.xz + u2.x + w0.z;
+  Ap.yz += A.yz + u2.y + w1.z;
+  ws.IA_C[parent] += Cm;
 }
 
-template <typename S>
-inline void add(Articulated<S>& a, const Articulated<S>& b) {
-  a.A += b.A;
-  for (int row = 0; row < 3; ++row)
-    for (int col = 0; col < 3; ++col) a.B.m[row][col] += b.B.m[row][col];
-  a.Cm += b.Cm;
-}
-
-// A rigid body's inertia as an articulated one.
-template <typename S>
-inline Articulated<S> articulated(const BodyInertia<S>& b) {
-  const Vec3<S> h = b.m * b.c;
-  Articulated<S> r;
-  r.A = about_origin(b.Ic, b.c, h);
+// A rigid body's inertia as an articulated one: [[I, [h x]], [-[h x], m 1]].
+template <typename S, int C>
+MBGEN_TREE_INLINE void store_rigid(Workspace<S, C>& ws, int i, const Inertia<S>& Y) {
+  const Vec3<S>& h = Y.h;
+  ws.IA_A[i] = Y.I;
   const Mat3<S> H = {{{S(0), -h.z, h.y}, {h.z, S(0), -h.x}, {-h.y, h.x, S(0)}}};
-  r.B = H;
-  const Sym3<S> m = {b.m, b.m, b.m, S(0), S(0), S(0)};
-  r.Cm = m;
-  return r;
+  ws.IA_B[i] = H;
+  const Sym3<S> m = {Y.m, Y.m, Y.m, S(0), S(0), S(0)};
+  ws.IA_C[i] = m;
 }
 
-template <typename S, int C>
-inline Articulated<S> load(const Workspace<S, C>& ws, int i) {
-  Articulated<S> r = {ws.IA_A[i], ws.IA_B[i], ws.IA_C[i]};
-  return r;
-}
-template <typename S, int C>
-inline void store(Workspace<S, C>& ws, int i, const Articulated<S>& I) {
-  ws.IA_A[i] = I.A;
-  ws.IA_B[i] = I.B;
-  ws.IA_C[i] = I.Cm;
+// U = IA S for S = s e_K: the K-th column of the (w, v) block the joint moves.
+template <int K, typename S, int C>
+MBGEN_TREE_INLINE Force<S> joint_column(const Model<S, C>& model, const Workspace<S, C>& ws,
+                                        int i) {
+  const S sg = model.sign[i];
+  const Sym3<S>& A = ws.IA_A[i];
+  const Mat3<S>& B = ws.IA_B[i];
+  const Sym3<S>& Cm = ws.IA_C[i];
+  const Vec3<S> Acol = K == 0 ? vec3(A.xx, A.xy, A.xz)
+                       : K == 1 ? vec3(A.xy, A.yy, A.yz) : vec3(A.xz, A.yz, A.zz);
+  const Vec3<S> Ccol = K == 0 ? vec3(Cm.xx, Cm.xy, Cm.xz)
+                       : K == 1 ? vec3(Cm.xy, Cm.yy, Cm.yz) : vec3(Cm.xz, Cm.yz, Cm.zz);
+  if (model.revolute[i]) return force(sg * Acol, sg * vec3(B.m[K][0], B.m[K][1], B.m[K][2]));
+  return force(sg * vec3(B.m[0][K], B.m[1][K], B.m[2][K]), sg * Ccol);
 }
 
-// Pass 2, one body: its joint's projections, then what it hands its parent.
+// Ia = IA - U U^T / D in place, with n = U.n / D and f = U.f / D.
 template <typename S, int C>
-void aba_backward_step(const Model<S, C>& model, Workspace<S, C>& ws, int i, const S* tau) {
-  Articulated<S> I = load(ws, i);
-  const Force<S> U = I * joint_motion(model, i, S(1));
-  const S D = joint_force(model, i, U);
-  const S D_inv = S(1) / D;
-  const S u = tau[i] - joint_force(model, i, ws.pA[i]);
-  ws.U[i] = U;
-  ws.D_inv[i] = D_inv;
-  ws.u[i] = u;
-  const int p = model.parent[i];
-  if (p < 0) return;
-  // Ia = IA - U U^T / D, pa = pA + Ia c + U u / D.
+MBGEN_TREE_INLINE void subtract_projection(Workspace<S, C>& ws, int i, const Force<S>& U,
+                                           S D_inv) {
+  Sym3<S>& A = ws.IA_A[i];
+  Mat3<S>& B = ws.IA_B[i];
+  Sym3<S>& Cm = ws.IA_C[i];
   const Vec3<S> n = D_inv * U.n, f = D_inv * U.f;
-  I.A.xx -= n.x * U.n.x;  I.A.yy -= n.y * U.n.y;  I.A.zz -= n.z * U.n.z;
-  I.A.xy -= n.x * U.n.y;  I.A.xz -= n.x * U.n.z;  I.A.yz -= n.y * U.n.z;
-  I.Cm.xx -= f.x * U.f.x;  I.Cm.yy -= f.y * U.f.y;  I.Cm.zz -= f.z * U.f.z;
-  I.Cm.xy -= f.x * U.f.y;  I.Cm.xz -= f.x * U.f.z;  I.Cm.yz -= f.y * U.f.z;
+  A.xx -= n.x * U.n.x;  A.yy -= n.y * U.n.y;  A.zz -= n.z * U.n.z;
+  A.xy -= n.x * U.n.y;  A.xz -= n.x * U.n.z;  A.yz -= n.y * U.n.z;
+  Cm.xx -= f.x * U.f.x;  Cm.yy -= f.y * U.f.y;  Cm.zz -= f.z * U.f.z;
+  Cm.xy -= f.x * U.f.y;  Cm.xz -= f.x * U.f.z;  Cm.yz -= f.y * U.f.z;
   const S Un[3] = {U.n.x, U.n.y, U.n.z}, fv[3] = {f.x, f.y, f.z};
   for (int row = 0; row < 3; ++row)
-    for (int col = 0; col < 3; ++col) I.B.m[row][col] -= Un[row] * fv[col];
-  const Force<S> pa = ws.pA[i] + I * ws.c[i] + (u * D_inv) * U;
-  Articulated<S> parent = load(ws, p);
-  add(parent, to_parent(model, ws, i, I));
-  store(ws, p, parent);
-  ws.pA[p] += to_parent(model, ws, i, pa);
+    for (int col = 0; col < 3; ++col) B.m[row][col] -= Un[row] * fv[col];
 }
+
+// [[A, B], [B^T, Cm]] m.
+template <typename S, int C>
+MBGEN_TREE_INLINE Force<S> articulated_times(const Workspace<S, C>& ws, int i,
+                                             const Motion<S>& m) {
+  const Mat3<S>& B = ws.IA_B[i];
+  return force(ws.IA_A[i] * m.w + B * m.v, transpose_times(B, m.w) + ws.IA_C[i] * m.v);
+}
+
+// Pass 1: velocities, velocity-product accelerations, bias forces, rigid inertias.
+struct AbaVelocityStep {
+  template <int K, typename S, int C>
+  static void run(const Model<S, C>& model, Workspace<S, C>& ws, const S* const& qd,
+                  const int& i) {
+    const int p = model.parent[i];
+    Motion<S> v = p < 0 ? zero_motion<S>() : to_child<K>(model, ws, i, ws.v[p]);
+    v = plus_joint<K>(model, i, v, qd[i]);
+    ws.v[i] = v;
+    ws.c[i] = cross_joint<K>(model, i, v, qd[i]);
+    ws.pA[i] = body_force(model.body[i], v, zero_motion<S>());
+    store_rigid(ws, i, model.spatial[i]);
+  }
+};
+
+// Pass 2, one body: its joint's projections, then what it hands its parent.
+struct AbaInertiaStep {
+  template <int K, typename S, int C>
+  static void run(const Model<S, C>& model, Workspace<S, C>& ws, const S* const& tau,
+                  const int& i) {
+    const Force<S> U = joint_column<K>(model, ws, i);
+    const S D_inv = S(1) / joint_force<K>(model, i, U);
+    const S u = tau[i] - joint_force<K>(model, i, ws.pA[i]);
+    ws.U[i] = U;
+    ws.D_inv[i] = D_inv;
+    ws.u[i] = u;
+    const int p = model.parent[i];
+    if (p < 0) return;
+    subtract_projection(ws, i, U, D_inv);
+    const Force<S> pa = ws.pA[i] + articulated_times(ws, i, ws.c[i]) + (u * D_inv) * U;
+    ws.pA[p] += tree::to_parent<K>(model, ws, i, pa);
+    add_to_parent<K>(model, ws, i, p);
+  }
+};
+
+// Pass 3: accelerations from the base out.
+struct AbaAccelerationStep {
+  template <int K, typename S, int C>
+  static void run(const Model<S, C>& model, Workspace<S, C>& ws, const Motion<S>& base,
+                  S* const& qdd, const int& i) {
+    const int p = model.parent[i];
+    const Motion<S> a = to_child<K>(model, ws, i, p < 0 ? base : ws.a[p]) + ws.c[i];
+    qdd[i] = (ws.u[i] - dot(a, ws.U[i])) * ws.D_inv[i];
+    ws.a[i] = plus_joint<K>(model, i, a, qdd[i]);
+  }
+};
 
 }  // namespace detail
 
@@ -200,23 +216,13 @@ template <typename S, int C>
 void forward_dynamics_aba(const Model<S, C>& model, Workspace<S, C>& ws, const S* q,
                           const S* qd, const S* tau, S* qdd) {
   joint_transforms(model, ws, q);
-  for (int i = 0; i < model.n; ++i) {   // velocities, bias forces, rigid inertias
-    const int p = model.parent[i];
-    const Motion<S> joint = joint_motion(model, i, qd[i]);
-    const Motion<S> v = p < 0 ? joint : to_child(model, ws, i, ws.v[p]) + joint;
-    ws.v[i] = v;
-    ws.c[i] = cross(v, joint);
-    ws.pA[i] = body_force(model.body[i], v, zero_motion<S>());
-    detail::store(ws, i, detail::articulated(model.body[i]));
-  }
-  for (int i = model.n - 1; i >= 0; --i) detail::aba_backward_step(model, ws, i, tau);
+  for (int i = 0; i < model.n; ++i)
+    by_axis<detail::AbaVelocityStep>(model.axis[i], model, ws, qd, i);
+  for (int i = model.n - 1; i >= 0; --i)
+    by_axis<detail::AbaInertiaStep>(model.axis[i], model, ws, tau, i);
   const Motion<S> base = detail::base_acceleration(model, true);
-  for (int i = 0; i < model.n; ++i) {   // accelerations
-    const int p = model.parent[i];
-    Motion<S> a = to_child(model, ws, i, p < 0 ? base : ws.a[p]) + ws.c[i];
-    qdd[i] = (ws.u[i] - dot(a, ws.U[i])) * ws.D_inv[i];
-    ws.a[i] = a + joint_motion(model, i, qdd[i]);
-  }
+  for (int i = 0; i < model.n; ++i)
+    by_axis<detail::AbaAccelerationStep>(model.axis[i], model, ws, base, qdd, i);
 }
 
 }  // namespace tree

@@ -9,19 +9,30 @@
 namespace mbgen {
 namespace tree {
 
-template <typename S, int C>
-S kinetic_energy(const Model<S, C>& model, Workspace<S, C>& ws, const S* q, const S* qd) {
-  joint_transforms(model, ws, q);
-  S energy = S(0);
-  for (int i = 0; i < model.n; ++i) {
+namespace detail {
+
+struct KineticEnergyStep {
+  template <int K, typename S, int C>
+  static void run(const Model<S, C>& model, Workspace<S, C>& ws, const S* const& qd, S& energy,
+                  const int& i) {
     const int p = model.parent[i];
-    const Motion<S> joint = joint_motion(model, i, qd[i]);
-    const Motion<S> v = p < 0 ? joint : to_child(model, ws, i, ws.v[p]) + joint;
+    Motion<S> v = p < 0 ? zero_motion<S>() : to_child<K>(model, ws, i, ws.v[p]);
+    v = plus_joint<K>(model, i, v, qd[i]);
     ws.v[i] = v;
     const BodyInertia<S>& b = model.body[i];
     const Vec3<S> v_com = v.v + cross(v.w, b.c);
     energy += S(0.5) * (b.m * dot(v_com, v_com) + dot(v.w, b.Ic * v.w));
   }
+};
+
+}  // namespace detail
+
+template <typename S, int C>
+S kinetic_energy(const Model<S, C>& model, Workspace<S, C>& ws, const S* q, const S* qd) {
+  joint_transforms(model, ws, q);
+  S energy = S(0);
+  for (int i = 0; i < model.n; ++i)
+    by_axis<detail::KineticEnergyStep>(model.axis[i], model, ws, qd, energy, i);
   return energy;
 }
 

@@ -32,6 +32,8 @@ struct Model {
   Mat3<S> E[Capacity];            // B_i's axes at q = 0 in B_parent's (identity unless rotated)
   Vec3<S> r[Capacity];            // B_i's origin in B_parent at q = 0
   BodyInertia<S> body[Capacity];  // the body's inertia in B_i
+  bool diagonal[Capacity];        // body[i].Ic is diagonal (module bodies in their frames)
+  Inertia<S> spatial[Capacity];   // the same about B_i's origin (m, m c, I_c + m (c^2 1 - c c^T))
   Vec3<S> gravity;                // world
   // The point the world-frame sweeps take moments about: the first joint's point, so that the
   // inertias they sum stay those of a body near its base (about the world origin a tall mount
@@ -200,6 +202,11 @@ BuildStatus build_model(const JointSpec* joints, int count, const double gravity
     const Sym3<S> Ic = {S(I_body.xx), S(I_body.yy), S(I_body.zz),
                         S(I_body.xy), S(I_body.xz), S(I_body.yz)};
     model.body[i].Ic = Ic;
+    model.diagonal[i] = Ic.xy == S(0) && Ic.xz == S(0) && Ic.yz == S(0);
+    const Vec3<S>& c = model.body[i].c;
+    model.spatial[i].m = model.body[i].m;
+    model.spatial[i].h = model.body[i].m * c;
+    model.spatial[i].I = about_origin(Ic, c, model.spatial[i].h);
     model.lower[i] = j.lower;
     model.upper[i] = j.upper;
     model.effort[i] = j.effort;

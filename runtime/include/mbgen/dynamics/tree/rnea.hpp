@@ -18,14 +18,47 @@ inline Motion<S> base_acceleration(const Model<S, C>& model, bool gravity) {
   return gravity ? motion(zero3<S>(), -model.gravity) : zero_motion<S>();
 }
 
+// What an RNEA sweep includes: the same code gives inverse dynamics, the bias and gravity.
+template <typename S>
+struct RneaInputs {
+  const S* qd;    // null: q' = 0
+  const S* qdd;   // null: q'' = 0
+  Motion<S> base;
+};
+
+struct RneaForwardStep {
+  template <int K, typename S, int C>
+  static void run(const Model<S, C>& model, Workspace<S, C>& ws, const RneaInputs<S>& in,
+                  const int& i) {
+    const int p = model.parent[i];
+    Motion<S> a = to_child<K>(model, ws, i, p < 0 ? in.base : ws.a[p]);
+    if (in.qdd) a = plus_joint<K>(model, i, a, in.qdd[i]);
+    Motion<S> v = zero_motion<S>();
+    if (in.qd) {
+      if (p >= 0) v = to_child<K>(model, ws, i, ws.v[p]);
+      v = plus_joint<K>(model, i, v, in.qd[i]);
+      a = a + cross_joint<K>(model, i, v, in.qd[i]);
+    }
+    ws.v[i] = v;
+    ws.a[i] = a;
+    ws.f[i] = body_force(model.body[i], v, a);
+  }
+};
+
+struct RneaBackwardStep {
+  template <int K, typename S, int C>
+  static void run(const Model<S, C>& model, Workspace<S, C>& ws, S* const& tau, const int& i) {
+    tau[i] = joint_force<K>(model, i, ws.f[i]);
+    const int p = model.parent[i];
+    if (p >= 0) ws.f[p] += to_parent<K>(model, ws, i, ws.f[i]);
+  }
+};
+
 // tau_i = S_i^T f_i from the leaves in, each body's force added to its parent's.
 template <typename S, int C>
 void rnea_backward(const Model<S, C>& model, Workspace<S, C>& ws, S* tau) {
-  for (int i = model.n - 1; i >= 0; --i) {
-    tau[i] = joint_force(model, i, ws.f[i]);
-    const int p = model.parent[i];
-    if (p >= 0) ws.f[p] += to_parent(model, ws, i, ws.f[i]);
-  }
+  for (int i = model.n - 1; i >= 0; --i)
+    by_axis<RneaBackwardStep>(model.axis[i], model, ws, tau, i);
 }
 
 }  // namespace detail
@@ -35,23 +68,9 @@ void rnea_backward(const Model<S, C>& model, Workspace<S, C>& ws, S* tau) {
 template <typename S, int C>
 void rnea(const Model<S, C>& model, Workspace<S, C>& ws, const S* qd, const S* qdd, bool gravity,
           S* tau) {
-  const Motion<S> base = detail::base_acceleration(model, gravity);
-  for (int i = 0; i < model.n; ++i) {
-    const int p = model.parent[i];
-    Motion<S> a = to_child(model, ws, i, p < 0 ? base : ws.a[p]);
-    if (qdd) a = a + joint_motion(model, i, qdd[i]);
-    if (qd) {
-      const Motion<S> joint = joint_motion(model, i, qd[i]);
-      const Motion<S> v = (p < 0 ? joint : to_child(model, ws, i, ws.v[p]) + joint);
-      ws.v[i] = v;
-      a = a + cross(v, joint);
-      ws.f[i] = body_force(model.body[i], v, a);
-    } else {
-      ws.v[i] = zero_motion<S>();
-      ws.f[i] = body_force(model.body[i], ws.v[i], a);
-    }
-    ws.a[i] = a;
-  }
+  const detail::RneaInputs<S> in = {qd, qdd, detail::base_acceleration(model, gravity)};
+  for (int i = 0; i < model.n; ++i)
+    by_axis<detail::RneaForwardStep>(model.axis[i], model, ws, in, i);
   detail::rnea_backward(model, ws, tau);
 }
 
@@ -77,6 +96,36 @@ void gravity(const Model<S, C>& model, Workspace<S, C>& ws, const S* q, S* N) {
   rnea(model, ws, static_cast<const S*>(0), static_cast<const S*>(0), true, N);
 }
 
+namespace detail {
+
+struct CoriolisTimesStep {
+  template <int K, typename S, int C>
+  static void run(const Model<S, C>& model, Workspace<S, C>& ws, const S* const& qd,
+                  const S* const& v, const int& i) {
+    const int p = model.parent[i];
+    Motion<S> V = zero_motion<S>(), W = zero_motion<S>(), dA = zero_motion<S>();
+    if (p >= 0) {
+      V = to_child<K>(model, ws, i, ws.v[p]);
+      W = to_child<K>(model, ws, i, ws.v2[p]);
+      dA = to_child<K>(model, ws, i, ws.a[p]);
+    }
+    V = plus_joint<K>(model, i, V, qd[i]);
+    W = plus_joint<K>(model, i, W, v[i]);
+    dA = dA + cross_joint<K>(model, i, W, qd[i]) + cross_joint<K>(model, i, V, v[i]);
+    ws.v[i] = V;
+    ws.v2[i] = W;
+    ws.a[i] = dA;
+    // I dA + W x* I V + V x* I W: body_force is linear in the acceleration and quadratic in the
+    // velocity, so the velocity terms are its polarisation at zero acceleration.
+    const BodyInertia<S>& I = model.body[i];
+    const Motion<S> zero = zero_motion<S>();
+    ws.f[i] = body_force(I, zero, dA) + body_force(I, V + W, zero) - body_force(I, V, zero) -
+              body_force(I, W, zero);
+  }
+};
+
+}  // namespace detail
+
 /// C(q, q') v in one sweep: the velocity terms are the quadratic form Gamma(q', q'), so
 /// C v = Gamma(q', v) = 1/2 d/de tau_velocity(q' + e v) (docs/dynamics.md). With V the body
 /// velocities of q' and W those of v: dA_i = X_i dA_p + W_i x S_i q'_i + V_i x S_i v_i,
@@ -85,25 +134,8 @@ template <typename S, int C>
 void coriolis_times(const Model<S, C>& model, Workspace<S, C>& ws, const S* q, const S* qd,
                     const S* v, S* Cv) {
   joint_transforms(model, ws, q);
-  for (int i = 0; i < model.n; ++i) {
-    const int p = model.parent[i];
-    const Motion<S> Sqd = joint_motion(model, i, qd[i]), Sv = joint_motion(model, i, v[i]);
-    const Motion<S> V = p < 0 ? Sqd : to_child(model, ws, i, ws.v[p]) + Sqd;
-    const Motion<S> W = p < 0 ? Sv : to_child(model, ws, i, ws.v2[p]) + Sv;
-    Motion<S> dA = cross(W, Sqd) + cross(V, Sv);
-    if (p >= 0) dA = dA + to_child(model, ws, i, ws.a[p]);
-    ws.v[i] = V;
-    ws.v2[i] = W;
-    ws.a[i] = dA;
-    // I dA + W x* I V + V x* I W, with body_force's centre-of-mass form for the first two
-    // terms' symmetric part: body_force(V + W) - body_force(V) - body_force(W) = W x* I V +
-    // V x* I W at zero acceleration.
-    const BodyInertia<S>& I = model.body[i];
-    const Motion<S> zero = zero_motion<S>();
-    const Motion<S> VW = V + W;
-    ws.f[i] = body_force(I, zero, dA) + body_force(I, VW, zero) - body_force(I, V, zero) -
-              body_force(I, W, zero);
-  }
+  for (int i = 0; i < model.n; ++i)
+    by_axis<detail::CoriolisTimesStep>(model.axis[i], model, ws, qd, v, i);
   detail::rnea_backward(model, ws, Cv);
   for (int i = 0; i < model.n; ++i) Cv[i] = S(0.5) * Cv[i];
 }
