@@ -7,3 +7,8 @@ foreach(bench_source ${MBGEN_BENCHES})
   target_link_libraries(${bench_name} PRIVATE mbgen_test_support mbgen_profile benchmark::benchmark
                         fmt::fmt mbgen_warnings)
 endforeach()
+# MuJoCo is the fourth engine of bench_dynamics when the plant library was built with it.
+if(TARGET mbgen_plant_mujoco)
+  target_link_libraries(bench_dynamics PRIVATE mbgen_plant_mujoco)
+  target_compile_definitions(bench_dynamics PRIVATE MBGEN_BENCH_MUJOCO)
+endif()

@@ -9,6 +9,9 @@
 #include "mbgen/topology/model_io.hpp"
 #include "support/kdl_model.hpp"
 #include "support/random_models.hpp"
+#ifdef MBGEN_BENCH_MUJOCO
+#include "mujoco_engine.hpp"
+#endif
 
 #include <benchmark/benchmark.h>
 
@@ -43,6 +46,7 @@ std::string snake_topology(int n) {
 struct State {
   std::vector<double> q, qd, qdd, tau;
   KDL::JntArray kq, kqd, kqdd, ktau;  // the same in KDL's order (tree order for trees)
+  std::vector<double> mq, mqd, mqdd, mtau;   // and in MuJoCo's
 };
 
 using F1 = void (*)(const double*, double*);
@@ -66,8 +70,12 @@ struct Case {
   std::string name;
   mbgen::ResolvedModel resolved;
   std::unique_ptr<mbgen::NumericModel> numeric;
+  std::unique_ptr<mbgen::TreeWorkspace> tree_ws;   // for the two forward dynamics timed apart
   std::unique_ptr<Generated> generated;   // null when not generated for this model
   std::unique_ptr<KdlDynamics> kdl;
+#ifdef MBGEN_BENCH_MUJOCO
+  std::unique_ptr<bench::MujocoEngine> mujoco;
+#endif
   std::vector<State> states;
   std::vector<double> out, out2;
   // KDL buffers.
@@ -79,7 +87,11 @@ struct Case {
   Case(std::string case_name, mbgen::ResolvedModel r)
       : name(std::move(case_name)), resolved(std::move(r)) {
     numeric = std::make_unique<mbgen::NumericModel>(resolved);
+    tree_ws = std::make_unique<mbgen::TreeWorkspace>();
     kdl = std::make_unique<KdlDynamics>(resolved);
+#ifdef MBGEN_BENCH_MUJOCO
+    mujoco = std::make_unique<bench::MujocoEngine>(resolved);
+#endif
     const int n = resolved.dof();
     const auto un = static_cast<unsigned>(n);
     out.assign(static_cast<std::size_t>(4 * n * n), 0.0);
@@ -111,6 +123,12 @@ struct Case {
         s.kqdd(j) = s.qdd[u];
         s.ktau(j) = s.tau[u];
       }
+#ifdef MBGEN_BENCH_MUJOCO
+      s.mq = mujoco->to_mujoco(s.q);
+      s.mqd = mujoco->to_mujoco(s.qd);
+      s.mqdd = mujoco->to_mujoco(s.qdd);
+      s.mtau = mujoco->to_mujoco(s.tau);
+#endif
       states.push_back(std::move(s));
     }
   }
@@ -184,6 +202,16 @@ void register_numeric(const Add& add) {
       [](Case& c, const State& s) {
         c.numeric->forward_dynamics(s.q.data(), s.qd.data(), s.tau.data(), c.out.data());
       });
+  // Both forward dynamics algorithms, whichever forward_dynamics chooses: the measurements
+  // behind tree::prefers_articulated_body.
+  add("forward_dynamics_aba", "numeric", "articulated-body algorithm", [](Case& c, const State& s) {
+    mbgen::tree::forward_dynamics_aba(*c.numeric->model().tree, *c.tree_ws, s.q.data(),
+                                      s.qd.data(), s.tau.data(), c.out.data());
+  });
+  add("forward_dynamics_ltdl", "numeric", "RNEA + CRBA + sparse LTDL", [](Case& c, const State& s) {
+    mbgen::tree::forward_dynamics_ltdl(*c.numeric->model().tree, *c.tree_ws, s.q.data(),
+                                       s.qd.data(), s.tau.data(), c.out.data());
+  });
   add("coriolis_matrix", "numeric", "world-frame sweep", [](Case& c, const State& s) {
     c.numeric->coriolis(s.q.data(), s.qd.data(), c.out.data());
   });
@@ -271,6 +299,27 @@ void register_kdl_tree(const Add& add) {
       });
 }
 
+#ifdef MBGEN_BENCH_MUJOCO
+void register_mujoco(const Add& add) {
+  add("mass_matrix", "mujoco", "mj_kinematics, mj_comPos, mj_crb, mj_fullM",
+      [](Case& c, const State& s) { benchmark::DoNotOptimize(c.mujoco->mass_matrix(s.mq.data())); });
+  add("bias", "mujoco", "mj_kinematics, mj_comPos, mj_comVel, mj_rne (no q'')",
+      [](Case& c, const State& s) {
+        benchmark::DoNotOptimize(c.mujoco->bias(s.mq.data(), s.mqd.data()));
+      });
+  add("inverse_dynamics", "mujoco", "mj_kinematics, mj_comPos, mj_comVel, mj_rne",
+      [](Case& c, const State& s) {
+        benchmark::DoNotOptimize(
+            c.mujoco->inverse_dynamics(s.mq.data(), s.mqd.data(), s.mqdd.data()));
+      });
+  add("forward_dynamics", "mujoco", "M's and b's stages, mj_factorM, mj_solveM",
+      [](Case& c, const State& s) {
+        benchmark::DoNotOptimize(
+            c.mujoco->forward_dynamics(s.mq.data(), s.mqd.data(), s.mtau.data()));
+      });
+}
+#endif
+
 void register_case(Case& c) {
   const Add add = [&c](const std::string& function, const std::string& engine,
                        const std::string& label, Body body) {
@@ -287,6 +336,9 @@ void register_case(Case& c) {
   } else {
     register_kdl_tree(add);
   }
+#ifdef MBGEN_BENCH_MUJOCO
+  register_mujoco(add);
+#endif
 }
 
 double relative_difference(const std::vector<double>& a, const Eigen::MatrixXd& b_matrix) {
@@ -314,6 +366,12 @@ bool engines_agree(Case& c) {
   errors.emplace_back("bias vs KDL", relative_difference(a, c.kdl->bias(q, qd)));
   c.numeric->inverse_dynamics(s.q.data(), s.qd.data(), s.qdd.data(), a.data());
   errors.emplace_back("ID vs KDL", relative_difference(a, c.kdl->inverse_dynamics(q, qd, qdd)));
+#ifdef MBGEN_BENCH_MUJOCO
+  c.numeric->mass_matrix(s.q.data(), a.data());
+  errors.emplace_back("M vs MuJoCo", relative_difference(a, c.mujoco->mass_matrix_in_q_order(s.q)));
+  c.numeric->bias(s.q.data(), s.qd.data(), a.data());
+  errors.emplace_back("bias vs MuJoCo", relative_difference(a, c.mujoco->bias_in_q_order(s.q, s.qd)));
+#endif
   if (c.generated) {
     const Generated& g = *c.generated;
     auto both = [&](const char* what, auto numeric, auto generated, std::size_t size) {
@@ -359,6 +417,10 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::AddCustomContext("kdl", "orocos KDL 1.5 (Debian liborocos-kdl-dev)");
+#ifdef MBGEN_BENCH_MUJOCO
+  benchmark::AddCustomContext("mujoco", std::string("MuJoCo ") + mj_versionString() +
+                                            " (Debian libmujoco-dev)");
+#endif
 
   std::vector<std::unique_ptr<Case>> cases;
   int status = 0;

@@ -15,15 +15,16 @@
 namespace mbgen {
 namespace tree {
 
-/// Whether the articulated-body algorithm is the cheaper forward dynamics for this tree: the
-/// factorisation's cost grows with the sum of the squared depths, the ABA's with n
-/// (docs/benchmarks.md has the measurements behind the weights).
+/// Whether the articulated-body algorithm is the cheaper forward dynamics for this tree. Per
+/// joint the ABA costs about 140 ns on the benchmark machine, the bias + CRBA + factorisation
+/// about 115 ns plus 0.37 ns per squared depth (fitted to forward_dynamics_aba and
+/// forward_dynamics_ltdl in docs/benchmarks.md): the ABA wins once the squared depths average
+/// above about 70, e.g. on chains longer than 14 joints.
 template <typename S, int C>
 bool prefers_articulated_body(const Model<S, C>& model) {
-  long factor = 0;
-  for (int i = 0; i < model.n; ++i) factor += 2L * model.depth[i] * (model.depth[i] + 1) + 12L;
-  const long articulated = 24L * model.n;
-  return articulated < factor;
+  long squared_depths = 0;
+  for (int i = 0; i < model.n; ++i) squared_depths += long(model.depth[i]) * model.depth[i];
+  return squared_depths > 70L * model.n;
 }
 
 /// q'' by the bias, M and its factor (left in ws.ltdl).
