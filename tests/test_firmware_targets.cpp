@@ -2,11 +2,17 @@
 // folder's board support (targets/cortex-m4), its linked image checked (sizes, worst stack depth,
 // no recursion, no allocation), its sources held to the freestanding rules (C99 and C++11,
 // -Wall -Wextra -Werror -pedantic, no exceptions or RTTI), and its control step run on QEMU's
-// MPS2 AN386 against a host build of the same code (docs/targets.md). The quadruped's folder is
+// MPS2 AN386 against a host build of the same code (docs/targets.md); the folder's numeric
+// fallback runs there against the host's numeric runtime. The quadruped's folder is
 // emitted per process and cross built once per build tree (the builds are cached, see Suite).
 // Without the Arm toolchain or QEMU the tests skip, except in CI (CI=true), where they fail.
 // MBGEN_KEEP_TEST_DIRS=1 keeps the temporary folders for inspection.
+#include "mbgen/dynamics/model.hpp"
+#include "mbgen/dynamics/tree/numeric_tree.hpp"
+#include "mbgen/firmware/firmware.hpp"
 #include "mbgen/targets/cortex_m4.hpp"
+#include "mbgen/topology/model_io.hpp"
+#include "support/random_models.hpp"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -22,6 +28,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -476,7 +483,7 @@ std::vector<fs::path> sources_of(const fs::path& folder, const std::string& exte
 // folder's CMakeLists defines it, so the control headers use dsp/'s prototypes.
 std::vector<std::string> include_flags(const fs::path& folder, bool blackfin) {
   std::vector<std::string> flags;
-  for (const char* dir : {"model", "control", "src", "host", "dsp"}) {
+  for (const char* dir : {"model", "control", "numeric", "src", "host", "dsp"}) {
     if (fs::is_directory(folder / dir)) flags.push_back("-I" + (folder / dir).string());
   }
   if (blackfin) flags.push_back("-DMBGEN_BLACKFIN_DSP");
@@ -590,6 +597,172 @@ TEST_F(FirmwareTargets, ReplayOnQemuMatchesHostBuild) {
   RecordProperty("worst_relative_difference", fmt::format("{:.3g}", worst));
   std::printf("replay of %zu samples: worst |target - host| / peak torque = %.3g\n",
               host.size(), worst);
+}
+
+// ---- The numeric fallback (mbgen_numeric.h) ---------------------------------------------
+
+// The host runtime's results at numeric_check.c's state, in scalar S (the tree runtime's own
+// float or double instantiation, built from the same joint table), by result name.
+template <typename S>
+std::map<std::string, std::vector<double>> host_numeric_results(
+    const mbgen::ResolvedModel& model) {
+  using Tree = mbgen::tree::NumericTree<S, mbgen::kNumericCapacity>;
+  auto tree = std::make_unique<Tree>();
+  const std::vector<mbgen::tree::JointSpec> specs = mbgen::tree_joint_specs(model);
+  const double gravity[3] = {model.gravity.x(), model.gravity.y(), model.gravity.z()};
+  EXPECT_EQ(tree->build(specs.data(), static_cast<int>(specs.size()), gravity).error,
+            mbgen::tree::kOk);
+  const int n = static_cast<int>(specs.size());
+  std::vector<S> q(n), qd(n), qdd(n), tau(n), v(n), A(n * n), B(n * n);
+  for (int i = 0; i < n; ++i) {   // numeric_check.c's state, exact in both scalars
+    q[i] = static_cast<S>(((7 * i + 3) % 17 - 8) / 8.0);
+    qd[i] = static_cast<S>(((5 * i + 1) % 13 - 6) / 4.0);
+    qdd[i] = static_cast<S>(((11 * i + 2) % 19 - 9) / 8.0);
+    tau[i] = static_cast<S>(((3 * i + 5) % 11 - 5) / 2.0);
+  }
+  std::map<std::string, std::vector<double>> r;
+  auto keep = [&r](const char* name, const std::vector<S>& x) {
+    r[name] = std::vector<double>(x.begin(), x.end());
+  };
+  tree->mass_matrix(q.data(), A.data());
+  keep("mass_matrix", A);
+  tree->bias(q.data(), qd.data(), v.data());
+  keep("bias", v);
+  tree->inverse_dynamics(q.data(), qd.data(), qdd.data(), v.data());
+  keep("inverse_dynamics", v);
+  tree->forward_dynamics(q.data(), qd.data(), tau.data(), v.data());
+  keep("forward_dynamics", v);
+  tree->coriolis(q.data(), qd.data(), A.data());
+  keep("coriolis", A);
+  tree->inverse_dynamics_derivatives(q.data(), qd.data(), qdd.data(), A.data(), B.data());
+  keep("dtau_dq", A);
+  keep("dtau_dqd", B);
+  return r;
+}
+
+// Every result of the target within `tolerance` of the host's, relative to its largest entry.
+void expect_numeric_results_agree(const std::map<std::string, std::vector<double>>& target,
+                                  const std::map<std::string, std::vector<double>>& host,
+                                  double tolerance) {
+  ASSERT_EQ(target.size(), host.size());
+  for (const auto& [name, expected] : host) {
+    const auto found = target.find(name);
+    ASSERT_NE(found, target.end()) << name;
+    ASSERT_EQ(found->second.size(), expected.size()) << name;
+    double scale = 0, worst = 0;
+    for (double x : expected) scale = std::max(scale, std::fabs(x));
+    for (size_t k = 0; k < expected.size(); ++k)
+      worst = std::max(worst, std::fabs(found->second[k] - expected[k]));
+    EXPECT_LE(worst, tolerance * std::max(scale, 1e-30)) << name << ": worst " << worst
+                                                         << " of scale " << scale;
+    std::printf("numeric fallback %s: worst |target - host| / max |host| = %.3g\n",
+                name.c_str(), scale > 0 ? worst / scale : worst);
+  }
+}
+
+// The folder's numeric fallback, cross compiled in float, on QEMU against the host runtime's
+// float instantiation of the same headers at the same state: rounding apart (instruction
+// choice, fused multiply-adds), they agree to 1e-5 of each result's largest entry.
+TEST_F(FirmwareTargets, NumericFallbackOnQemuMatchesTheHostRuntime) {
+  const auto target = numeric_check_on_qemu(suite().toolchain, suite().build.numeric_check_elf);
+  const mbgen::ResolvedModel model = mbgen::load_model_file(kTopology);
+  expect_numeric_results_agree(target, host_numeric_results<float>(model), 1e-5);
+}
+
+// The fallback's sources alone (firmware::numeric_fallback_files) with the board's start-up and
+// numeric_check.c, compiled as the folder's toolchain file compiles them, on QEMU, for every
+// example and two random trees (generic axes, prismatic joints), in double and in float: every
+// result within 1e-12 (double) or 1e-5 (float) of the host runtime's in the same scalar,
+// relative to the result's largest entry, and no allocation in the image.
+class NumericFallbackOnTarget : public FirmwareTargets {
+ protected:
+  std::map<std::string, std::vector<double>> run_on_target(const mbgen::ResolvedModel& model,
+                                                           mbgen::generator::Scalar scalar,
+                                                           const std::string& label) {
+    const fs::path dir = suite().root / ("numeric_" + label);
+    mbgen::firmware::FirmwareOptions options;
+    options.scalar = scalar;
+    options.command_line = "test_firmware_targets";
+    auto write = [&dir](const std::string& path, const std::string& text) {
+      fs::create_directories((dir / path).parent_path());
+      std::ofstream(dir / path, std::ios::binary) << text;
+    };
+    for (const auto& f : mbgen::firmware::numeric_fallback_files(model, options))
+      write(f.path, f.text);
+    for (const auto& [path, text] : mbgen::firmware::embedded_board_files()) write(path, text);
+    const fs::path board = dir / "targets" / "cortex-m4";
+    const std::vector<std::string> cpu = {"-mcpu=cortex-m4", "-mfpu=fpv4-sp-d16",
+                                          "-mfloat-abi=hard", "-mthumb"};
+    std::vector<std::string> objects;
+    auto compile = [&](const std::string& compiler, const fs::path& source,
+                       std::vector<std::string> flags) {
+      std::vector<std::string> argv = {compiler};
+      argv.insert(argv.end(), cpu.begin(), cpu.end());
+      argv.insert(argv.end(), flags.begin(), flags.end());
+      const std::string object = (dir / (source.stem().string() + ".o")).string();
+      argv.insert(argv.end(), {"-Os", "-ffunction-sections", "-fdata-sections",
+                               "-I" + (dir / "numeric").string(), "-I" + (dir / "src").string(),
+                               "-I" + board.string(), "-c", source.string(), "-o", object});
+      const ToolRun r = run(argv);
+      if (r.exit_code != 0) throw std::runtime_error(describe(argv, r));
+      objects.push_back(object);
+    };
+    compile(suite().toolchain.gxx, dir / "src" / "mbgen_numeric.cpp",
+            {"-std=c++11", "-fno-exceptions", "-fno-rtti", "-fno-threadsafe-statics"});
+    for (const char* c : {"numeric_check.c", "startup.c", "semihosting.c", "sh_format.c"})
+      compile(suite().toolchain.gcc, board / c, {"-std=c99"});
+    std::vector<std::string> link = {suite().toolchain.gcc};
+    link.insert(link.end(), cpu.begin(), cpu.end());
+    link.insert(link.end(), {"--specs=nano.specs", "-nostartfiles", "-Wl,--gc-sections",
+                             "-T" + (board / "mps2_an386.ld").string()});
+    link.insert(link.end(), objects.begin(), objects.end());
+    const std::string elf = (dir / "numeric_check.elf").string();
+    link.insert(link.end(), {"-lm", "-o", elf});
+    const ToolRun l = run(link);
+    if (l.exit_code != 0) throw std::runtime_error(describe(link, l));
+    const std::vector<std::string> allocations = allocation_symbols(suite().toolchain, elf);
+    EXPECT_TRUE(allocations.empty()) << label << ": " << allocations.front();
+    return numeric_check_on_qemu(suite().toolchain, elf);
+  }
+};
+
+TEST_F(NumericFallbackOnTarget, ExamplesAndRandomTreesMatchTheHostRuntime) {
+  std::vector<std::pair<std::string, mbgen::ResolvedModel>> models;
+  for (const char* name : {"pendulum2", "snake5", "quadruped"})
+    models.emplace_back(name, mbgen::load_model_file(std::string(MBGEN_SOURCE_DIR) +
+                                                     "/examples/topologies/" + name + ".json"));
+  for (int dof : {7, 16}) {
+    mbgen::testing::RandomTreeOptions options;
+    options.dof = dof;
+    models.emplace_back("tree" + std::to_string(dof),
+                        mbgen::testing::random_tree(9100u + static_cast<unsigned>(dof), options));
+  }
+  for (const auto& [label, model] : models) {
+    SCOPED_TRACE(label);
+    std::printf("%s, double:\n", label.c_str());
+    expect_numeric_results_agree(run_on_target(model, mbgen::generator::Scalar::Double,
+                                               label + "_double"),
+                                 host_numeric_results<double>(model), 1e-12);
+    std::printf("%s, float:\n", label.c_str());
+    expect_numeric_results_agree(run_on_target(model, mbgen::generator::Scalar::Float,
+                                               label + "_float"),
+                                 host_numeric_results<float>(model), 1e-5);
+  }
+}
+
+// The fallback's entry points in the cross-built image: no allocation, no recursion, a bounded
+// stack that fits the board beside the image's data.
+TEST_F(FirmwareTargets, NumericFallbackStackIsBoundedAndItNeverAllocates) {
+  const CortexM4Build& b = suite().build;
+  EXPECT_TRUE(b.numeric_allocations.empty()) << b.numeric_allocations.front();
+  ASSERT_EQ(b.numeric_stacks.size(), 7u);
+  for (const StackReport& report : b.numeric_stacks) {
+    EXPECT_TRUE(report.cycle.empty()) << report.root << path_text(report);
+    EXPECT_TRUE(report.bounded) << report.root << path_text(report);
+    EXPECT_GT(report.bytes, 0) << report.root;
+    EXPECT_LT(report.bytes + b.sizes.data + b.sizes.bss, 4L << 20) << report.root;
+    std::printf("worst stack from %s: %ld bytes\n", report.root.c_str(), report.bytes);
+  }
 }
 
 // The deliverable runs its control loop forever (no semihosting): the run must be stopped by

@@ -275,6 +275,7 @@ TEST(ProfileCommand, JsonHasTheRequiredNamesInOrderAndEveryRequiredKey) {
     EXPECT_GT(f.at("blackfin_cycles").get<double>(), 0.0) << names[i];
     EXPECT_GT(f.at("cortex_m4_cycles").get<double>(), 0.0) << names[i];
     EXPECT_EQ(f.at("cortex_m4_source"), "cost-table") << names[i];
+    EXPECT_TRUE(f.at("cortex_m4_cycles_numeric").is_null()) << names[i];   // QEMU's only
   }
   // Each function object starts with the required keys, in order.
   std::size_t at = functions_at;
@@ -493,6 +494,23 @@ TEST(ProfileCommand, CortexM4CyclesComeFromQemuWhenAvailable) {
     EXPECT_GT(count[name], 0) << name;
     EXPECT_EQ(f.at("cortex_m4_cycles").get<double>(), static_cast<double>(count[name])) << name;
   }
+  // The numeric fallback's counts beside the generated code's, for the model functions only.
+  std::map<std::string, long> numeric;
+  for (const json& f : j.at("functions")) {
+    const std::string name = f.at("name");
+    const json& n = f.at("cortex_m4_cycles_numeric");
+    if (name == "ekf_predict" || name == "ekf_correct" || name == "control_step") {
+      EXPECT_TRUE(n.is_null()) << name;
+    } else {
+      ASSERT_TRUE(n.is_number_integer()) << name;
+      numeric[name] = n.get<long>();
+      EXPECT_GT(numeric[name], 0) << name;
+    }
+  }
+  // Its forward dynamics on the double pendulum computes a bias, M (sharing their joint
+  // transforms) and a 2 x 2 factorisation: more than either of the two alone.
+  EXPECT_GT(numeric["forward_dynamics"], numeric["bias"]);
+  EXPECT_GT(numeric["forward_dynamics"], numeric["mass_matrix"]);
   // The firmware's control step runs the prediction, the correction and the dynamics terms
   // (at least a mass matrix's worth) among other things.
   EXPECT_GT(count["control_step"],

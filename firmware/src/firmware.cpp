@@ -318,12 +318,45 @@ std::string plant_header(const ResolvedModel& model, const FirmwareOptions& opti
                      function_name(FunctionId::kForwardDynamics));
 }
 
+// src/mbgen_numeric_joints.hpp: the joint table of the numeric fallback (mbgen_numeric.h), the
+// resolved model's numbers as tree::JointSpec (mbgen::tree_joint_specs), exact to the last bit.
+std::string numeric_joint_table(const ResolvedModel& model, const FirmwareOptions& options) {
+  auto list = [](const double* x, int count) {
+    std::string r = "{";
+    for (int k = 0; k < count; ++k) r += (k ? ", " : "") + number(x[k]);
+    return r + "}";
+  };
+  std::string rows;
+  for (const tree::JointSpec& j : tree_joint_specs(model)) {
+    rows += fmt::format("    {{{}, {}, {}, {}, {}, {}, {}, {}, {}, {}}},\n", j.parent,
+                        j.type == tree::kRevolute ? "mbgen::tree::kRevolute"
+                                                  : "mbgen::tree::kPrismatic",
+                        list(j.axis, 3), list(j.point, 3), number(j.mass), list(j.com, 3),
+                        list(j.inertia, 6), number(j.lower), number(j.upper), number(j.effort));
+  }
+  const double gravity[3] = {model.gravity.x(), model.gravity.y(), model.gravity.z()};
+  return fmt::format(
+      "// {}\n// The organism's joints for the numeric fallback (mbgen_numeric.h), in the order of "
+      "q: parent, type,\n// axis, point, mass, centre of mass, inertia about it (xx yy zz xy xz "
+      "yz), limits, effort;\n// world coordinates at q = 0 (mbgen/dynamics/tree/joint_spec.hpp)."
+      "\n#ifndef MBGEN_NUMERIC_JOINTS_HPP\n#define MBGEN_NUMERIC_JOINTS_HPP\n\n"
+      "#include \"mbgen/dynamics/tree/joint_spec.hpp\"\n\n#include <math.h>\n\n"
+      "namespace mbgen_numeric_joints {{\n\nconst double kGravity[3] = {};\n\n"
+      "const mbgen::tree::JointSpec kJoints[{}] = {{\n{}}};\n\n}}  // namespace "
+      "mbgen_numeric_joints\n\n#endif  // MBGEN_NUMERIC_JOINTS_HPP\n",
+      slash_comment(banner(model, options)), list(gravity, 3), model.dof(), rows);
+}
+
 // mbgen_firmware.cmake: what the folder's CMakeLists.txt needs to know about it.
 std::string cmake_facts(const ResolvedModel& model, const FirmwareOptions& options) {
   return fmt::format("# {}\n# What the folder's CMakeLists.txt needs to know about it.\n"
                      "set(MBGEN_FW_PREFIX {})\nset(MBGEN_FW_TARGET {})\nset(MBGEN_FW_SCALAR {})\n",
                      hash_comment(banner(model, options)), c_identifier(model.name),
                      target_name(options.target), scalar_name(options.scalar));
+}
+
+bool is_numeric_fallback_file(const std::string& skeleton_path) {
+  return skeleton_path.rfind("src/mbgen_numeric", 0) == 0;
 }
 
 // The hand-written files, the skeleton's and the board support's; *.in are filled with fmt.
@@ -337,6 +370,7 @@ std::vector<FirmwareFile> hand_written_files(const ResolvedModel& model,
   hand_written.insert(embedded_board_files().begin(), embedded_board_files().end());
   std::vector<FirmwareFile> files;
   for (const auto& [name, text] : hand_written) {
+    if (is_numeric_fallback_file(name)) continue;   // numeric_fallback_files
     if (name.size() < 3 || name.compare(name.size() - 3, 3, ".in") != 0) {
       files.push_back({name, text});
       continue;
@@ -400,6 +434,7 @@ FirmwareSources generate_firmware(const ResolvedModel& model, const FirmwareOpti
     if (f.name != plant.wrapper_file) add("host/" + f.name, f.text);
   for (const auto& [name, text] : embedded_control_headers())
     add("control/mbgen/control/" + name, text);
+  for (const FirmwareFile& f : numeric_fallback_files(model, options)) out.files.push_back(f);
   if (options.target == Target::Blackfin)
     for (const auto& [name, text] : embedded_dsp_files()) add("dsp/" + name, text);
 
@@ -410,6 +445,26 @@ FirmwareSources generate_firmware(const ResolvedModel& model, const FirmwareOpti
   std::sort(out.files.begin(), out.files.end(),
             [](const FirmwareFile& a, const FirmwareFile& b) { return a.path < b.path; });
   return out;
+}
+
+std::vector<FirmwareFile> numeric_fallback_files(const ResolvedModel& model,
+                                                 const FirmwareOptions& options) {
+  std::vector<FirmwareFile> files;
+  for (const auto& [name, text] : embedded_tree_headers())
+    files.push_back({"numeric/mbgen/dynamics/tree/" + name, text});
+  for (const auto& [name, text] : embedded_skeleton_files()) {
+    if (!is_numeric_fallback_file(name)) continue;
+    if (name.size() < 3 || name.compare(name.size() - 3, 3, ".in") != 0) {
+      files.push_back({name, text});
+      continue;
+    }
+    files.push_back({name.substr(0, name.size() - 3),
+                     fmt::format(fmt::runtime(text), fmt::arg("banner", banner(model, options)),
+                                 fmt::arg("dof", model.dof()),
+                                 fmt::arg("scalar", scalar_name(options.scalar)))});
+  }
+  files.push_back({"src/mbgen_numeric_joints.hpp", numeric_joint_table(model, options)});
+  return files;
 }
 
 std::vector<std::string> write_firmware(const FirmwareSources& sources, const std::string& dir) {

@@ -640,6 +640,8 @@ FunctionProfile profile_function(const std::string& name, const Profile& p, cons
   if (qemu.ok) {
     f.cortex_m4_instructions = qemu.instructions.at(name);
     f.cortex_m4_cycles = static_cast<double>(f.cortex_m4_instructions);
+    const auto numeric = qemu.instructions.find("numeric_" + name);
+    if (numeric != qemu.instructions.end()) f.cortex_m4_numeric_instructions = numeric->second;
   }
   f.cortex_m4_source = p.cortex_m4_source;
   f.blackfin_hz = options.blackfin_mhz * 1e6 / f.blackfin_cycles;
@@ -718,6 +720,9 @@ std::string profile_json(const Profile& p) {
     s += fmt::format(", \"cortex_m4_cost_table_cycles\": {}", num(f.cortex_m4_table_cycles));
     if (f.cortex_m4_instructions >= 0)
       s += fmt::format(", \"cortex_m4_instructions\": {}", f.cortex_m4_instructions);
+    s += fmt::format(", \"cortex_m4_cycles_numeric\": {}",
+                     f.cortex_m4_numeric_instructions >= 0
+                         ? std::to_string(f.cortex_m4_numeric_instructions) : "null");
     s += "}";
   }
   s += "\n],\n";
@@ -750,19 +755,21 @@ std::string profile_text(const Profile& p) {
   if (!p.emulator_note.empty()) s += "  (" + p.emulator_note + ")\n";
   s += "\n";
   s += fmt::format("{:<29} {:>7} {:>7} {:>5} {:>4} {:>4} {:>5} | {:>9} {:>9} | {:>10} {:>9} | "
-                   "{:>9} {:>9}\n",
+                   "{:>9} {:>9} {:>9}\n",
                    "function", "add", "mul", "div", "trig", "sqrt", "cmp", "host gen", "numeric",
-                   "BF561 cyc", "BF561", "M4F cyc", "M4F");
+                   "BF561 cyc", "BF561", "M4F cyc", "M4F", "M4F num");
   s += fmt::format("{:<29} {:>7} {:>7} {:>5} {:>4} {:>4} {:>5} | {:>9} {:>9} | {:>10} {:>9} | "
-                   "{:>9} {:>9}\n",
-                   "", "", "", "", "", "", "", "[ns]", "[ns]", "", "[rate]", "", "[rate]");
+                   "{:>9} {:>9} {:>9}\n",
+                   "", "", "", "", "", "", "", "[ns]", "[ns]", "", "[rate]", "", "[rate]", "[cyc]");
   for (const FunctionProfile& f : p.functions) {
     s += fmt::format("{:<29} {:>7} {:>7} {:>5} {:>4} {:>4} {:>5} | {:>9.0f} {:>9.0f} | "
-                     "{:>10.0f} {:>9} | {:>9.0f} {:>9}\n",
+                     "{:>10.0f} {:>9} | {:>9.0f} {:>9} {:>9}\n",
                      f.name, f.ops.ops.add, f.ops.ops.mul, f.ops.ops.div, f.ops.ops.trig,
                      f.ops.ops.sqrt, f.ops.compare, f.host_generated_ns, f.host_numeric_ns,
                      f.blackfin_cycles, format_hz(f.blackfin_hz), f.cortex_m4_cycles,
-                     format_hz(f.cortex_m4_hz));
+                     format_hz(f.cortex_m4_hz),
+                     f.cortex_m4_numeric_instructions >= 0
+                         ? std::to_string(f.cortex_m4_numeric_instructions) : "-");
   }
   s += "\nOperation counts are the portable target's (host, Cortex-M4F); BF561 cycles use the "
        "Blackfin target's\n(DSP library products, Cholesky solves). Rates are clock / cycles.\n\n";

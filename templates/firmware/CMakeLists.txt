@@ -17,10 +17,12 @@ option(MBGEN_FW_WARNINGS "Compile with -Wall -Wextra" ON)
 add_library(mbgen_firmware STATIC
   model/${MBGEN_FW_PREFIX}_dynamics.c
   src/mbgen_firmware.cpp
+  src/mbgen_numeric.cpp
   src/mbgen_hal_default.c)
 target_include_directories(mbgen_firmware PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/model
   ${CMAKE_CURRENT_SOURCE_DIR}/control
+  ${CMAKE_CURRENT_SOURCE_DIR}/numeric
   ${CMAKE_CURRENT_SOURCE_DIR}/src)
 set_target_properties(mbgen_firmware PROPERTIES
   C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF

@@ -3,9 +3,10 @@
 # and -DMBGEN_BOARD=cortex-m4. Images:
 #   <prefix>_firmware.elf  the deliverable: the control step at its rate on the (default) HAL
 #   profile.elf            instruction counts of the model and control functions (QEMU -icount)
+#   numeric_check.elf      the numeric fallback's results at a fixed state, bit for bit
 #   replay.elf             only with -DMBGEN_REPLAY_INPUT_DIR=<dir holding replay_input.h>: a
 #                          recorded measurement sequence through mbgen_fw_control_step
-# The two test images print over semihosting; run them with
+# The test images print over semihosting; run them with
 #   qemu-system-arm -M mps2-an386 -nographic -semihosting-config enable=on,target=native \
 #                   -icount shift=8 -kernel profile.elf
 set(MBGEN_BOARD_DIR ${CMAKE_CURRENT_SOURCE_DIR})
@@ -43,6 +44,9 @@ mbgen_m4_image(mbgen_profile profile ${MBGEN_BOARD_DIR}/profile.c
                ${MBGEN_BOARD_DIR}/cycle_counter.c ${MBGEN_SEMIHOSTING})
 target_compile_definitions(mbgen_profile PRIVATE MBGEN_PREFIX=${MBGEN_PREFIX}
                            MBGEN_MODEL_HEADER="${MBGEN_MODEL_HEADER_NAME}")
+
+mbgen_m4_image(mbgen_numeric_check numeric_check ${MBGEN_BOARD_DIR}/numeric_check.c
+               ${MBGEN_SEMIHOSTING})
 
 if(MBGEN_REPLAY_INPUT_DIR)
   mbgen_m4_image(mbgen_replay replay ${MBGEN_BOARD_DIR}/replay.c ${MBGEN_SEMIHOSTING})

@@ -1,13 +1,15 @@
 /* Instruction counts of the model's functions and the firmware's pieces on the emulated
    Cortex-M4 (QEMU -icount; see cycle_counter.h). The counter is calibrated here, by timing a
    loop of a known instruction count, rather than assumed: ticks per instruction = 2^N ns x the
-   SysTick clock. Output lines: "calibration ...", then "<name> <instructions>" per function,
-   then "stack control_step <bytes>" (the stack one control step used, measured by painting),
+   SysTick clock. Output lines: "calibration ...", then "<name> <instructions>" per function
+   (the numeric fallback's, mbgen_numeric.h, as numeric_<name> at the same state), then
+   "stack control_step <bytes>" (the stack one control step used, measured by painting),
    then "done". MBGEN_MODEL_HEADER and MBGEN_PREFIX come from the board's CMakeLists. */
 #include <stdint.h>
 
 #include "cycle_counter.h"
 #include "mbgen_firmware.h"
+#include "mbgen_numeric.h"
 #include "semihosting.h"
 #include MBGEN_MODEL_HEADER
 
@@ -99,6 +101,17 @@ int main(void) {
   MEASURE("inverse_dynamics_derivatives",
           MODEL_FN(_inverse_dynamics_derivatives)(q_, qd_, qdd_, dq_, dqd_));
   MEASURE("forward_dynamics", MODEL_FN(_forward_dynamics)(q_, qd_, tau_, qdd_));
+  if (mbgen_numeric_init() != 0) {
+    sh_write("error mbgen_numeric_init failed");
+    sh_newline();
+    sh_exit(1);
+  }
+  MEASURE("numeric_mass_matrix", mbgen_numeric_mass_matrix(q_, M_));
+  MEASURE("numeric_bias", mbgen_numeric_bias(q_, qd_, b_));
+  MEASURE("numeric_coriolis", mbgen_numeric_coriolis(q_, qd_, C_));
+  MEASURE("numeric_inverse_dynamics_derivatives",
+          mbgen_numeric_inverse_dynamics_derivatives(q_, qd_, qdd_, dq_, dqd_));
+  MEASURE("numeric_forward_dynamics", mbgen_numeric_forward_dynamics(q_, qd_, tau_, qdd_));
   MEASURE("ekf_predict", mbgen_fw_ekf_predict());
   MEASURE("ekf_correct", mbgen_fw_ekf_correct(y_));
   MEASURE("control_step", mbgen_fw_control_step(kWarmSteps, y_, tau_));

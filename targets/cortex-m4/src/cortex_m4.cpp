@@ -463,6 +463,20 @@ std::string model_prefix(const fs::path& firmware_dir) {
 
 }  // namespace
 
+// The numeric fallback's image: its allocation symbols and the stack of each entry point.
+static void analyse_numeric_check(CortexM4Build& build) {
+  build.numeric_allocations = allocation_symbols(build.toolchain, build.numeric_check_elf);
+  const CallGraph graph = CallGraph::load(
+      build.toolchain, ci_files_of(build.build_dir, {"mbgen_firmware", "mbgen_numeric_check"}),
+      build.numeric_check_elf);
+  for (const char* entry : {"mbgen_numeric_init", "mbgen_numeric_mass_matrix",
+                            "mbgen_numeric_bias", "mbgen_numeric_coriolis",
+                            "mbgen_numeric_inverse_dynamics",
+                            "mbgen_numeric_inverse_dynamics_derivatives",
+                            "mbgen_numeric_forward_dynamics"})
+    build.numeric_stacks.push_back(graph.worst_stack(entry));
+}
+
 CortexM4Build build_cortex_m4(const std::string& firmware_dir, const std::string& build_dir,
                               const CortexM4Options& options) {
   CortexM4Build build;
@@ -494,8 +508,10 @@ CortexM4Build build_cortex_m4(const std::string& firmware_dir, const std::string
   const fs::path images = fs::path(build.build_dir) / "targets" / "cortex-m4";
   build.firmware_elf = (images / (build.prefix + "_firmware.elf")).string();
   build.profile_elf = (images / "profile.elf").string();
+  build.numeric_check_elf = (images / "numeric_check.elf").string();
   if (!options.replay_input_dir.empty()) build.replay_elf = (images / "replay.elf").string();
-  for (const std::string& elf : {build.firmware_elf, build.profile_elf, build.replay_elf}) {
+  for (const std::string& elf :
+       {build.firmware_elf, build.profile_elf, build.numeric_check_elf, build.replay_elf}) {
     if (!elf.empty() && !fs::exists(elf)) throw std::runtime_error("the build made no " + elf);
   }
 
@@ -508,6 +524,7 @@ CortexM4Build build_cortex_m4(const std::string& firmware_dir, const std::string
   build.organism_step_stack = graph.worst_stack("mbgen_fw_organism_step");
   build.control_step_stack = graph.worst_stack("mbgen_fw_control_step");
   build.main_stack = graph.worst_stack("main");
+  analyse_numeric_check(build);
   return build;
 }
 
@@ -556,6 +573,40 @@ QemuRun run_checked_on_qemu(const ArmToolchain& toolchain, const std::string& el
 }
 
 }  // namespace
+
+std::map<std::string, std::vector<double>> numeric_check_on_qemu(const ArmToolchain& toolchain,
+                                                                 const std::string& elf,
+                                                                 int timeout_seconds) {
+  const QemuRun run = run_checked_on_qemu(toolchain, elf, timeout_seconds);
+  std::map<std::string, std::vector<double>> results;
+  std::istringstream lines(run.output);
+  std::string line;
+  bool done = false;
+  static const std::regex entry_re(R"(^([a-z_]+) (\d+) ([0-9a-f]{8}|[0-9a-f]{16})$)");
+  while (std::getline(lines, line)) {
+    std::smatch m;
+    if (line == "done") {
+      done = true;
+    } else if (std::regex_match(line, m, entry_re)) {
+      std::vector<double>& values = results[m[1]];
+      if (std::stoul(m[2]) != values.size())
+        throw std::runtime_error("numeric_check.elf: entries out of order: " + line);
+      const std::uint64_t bits = std::stoull(m[3], nullptr, 16);
+      if (m[3].length() == 16) {
+        double x;
+        std::memcpy(&x, &bits, sizeof x);
+        values.push_back(x);
+      } else {
+        const std::uint32_t bits32 = static_cast<std::uint32_t>(bits);
+        float x;
+        std::memcpy(&x, &bits32, sizeof x);
+        values.push_back(x);
+      }
+    }
+  }
+  if (!done) throw std::runtime_error("numeric_check.elf output is incomplete:\n" + run.output);
+  return results;
+}
 
 CortexM4Profile profile_on_qemu(const CortexM4Build& build, int timeout_seconds) {
   const QemuRun run = run_checked_on_qemu(build.toolchain, build.profile_elf, timeout_seconds);

@@ -1,5 +1,6 @@
 // `mbgen firmware`: one self-contained firmware folder for a topology (docs/firmware.md): the
-// generated model, the controller headers verbatim, the control step and HAL of
+// generated model, the controller and numeric runtime headers verbatim, the control step, HAL and
+// numeric fallback of
 // templates/firmware/, the numbers of the scenario (mbgen_config.hpp), a host build against the
 // plant, its own CMakeLists.txt and README.
 #pragma once
@@ -45,6 +46,13 @@ FirmwareSources generate_firmware(const ResolvedModel& model, const FirmwareOpti
 /// the file.
 std::vector<std::string> write_firmware(const FirmwareSources& sources, const std::string& dir);
 
+/// The numeric fallback's files alone (part of generate_firmware's output, docs/firmware.md):
+/// numeric/mbgen/dynamics/tree/*.hpp, src/mbgen_numeric.h, src/mbgen_numeric.cpp and the joint
+/// table src/mbgen_numeric_joints.hpp, in options.scalar. Only the scalar and the command line
+/// of `options` are read.
+std::vector<FirmwareFile> numeric_fallback_files(const ResolvedModel& model,
+                                                 const FirmwareOptions& options);
+
 /// The text of mbgen_config.hpp alone (part of generate_firmware's output), for the controller's
 /// generated model `code`.
 std::string firmware_config(const ResolvedModel& model, const FirmwareOptions& options,
@@ -52,9 +60,11 @@ std::string firmware_config(const ResolvedModel& model, const FirmwareOptions& o
 
 /// Compiled in by CMake (firmware/CMakeLists.txt): the folder's skeleton, templates/firmware/**
 /// by relative path; the board support, targets/cortex-m4/board/** as targets/cortex-m4/**;
-/// the controller headers, runtime/include/mbgen/control/*.hpp by file name.
+/// the controller headers, runtime/include/mbgen/control/*.hpp by file name; the numeric
+/// runtime's, runtime/include/mbgen/dynamics/tree/*.hpp by file name.
 const std::map<std::string, std::string>& embedded_skeleton_files();
 const std::map<std::string, std::string>& embedded_board_files();
 const std::map<std::string, std::string>& embedded_control_headers();
+const std::map<std::string, std::string>& embedded_tree_headers();
 
 }  // namespace mbgen::firmware

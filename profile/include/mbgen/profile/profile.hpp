@@ -75,6 +75,10 @@ struct FunctionProfile {
   std::string cortex_m4_source;    // "qemu" or "cost-table"
   long cortex_m4_instructions = -1;   // QEMU's count, when cortex_m4_source == "qemu"
   double cortex_m4_table_cycles = 0;  // the cost table's estimate, for comparison
+  // QEMU's count for the numeric fallback's function of the same name (the firmware folder's
+  // mbgen_numeric.h at the same state); -1 without QEMU and for the EKF and the control step,
+  // which run on the generated model.
+  long cortex_m4_numeric_instructions = -1;
   double blackfin_hz = 0, cortex_m4_hz = 0;   // clock / cycles
 };
 

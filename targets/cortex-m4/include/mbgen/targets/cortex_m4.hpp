@@ -89,11 +89,16 @@ struct CortexM4Build {
   ArmToolchain toolchain;
   std::string firmware_dir, build_dir, prefix;
   std::string firmware_elf, profile_elf, replay_elf;   // replay_elf empty without replay input
+  std::string numeric_check_elf;                       // the numeric fallback at a fixed state
   SectionSizes sizes;                                  // of firmware_elf
   // In firmware_elf. main's covers the whole image after start-up (the reset handler's indirect
   // calls of static constructors run before main, on a few bytes).
   StackReport organism_step_stack, control_step_stack, main_stack;
   std::vector<std::string> allocations;                // allocation_symbols(firmware_elf)
+  // The numeric fallback (mbgen_numeric.h) in numeric_check_elf: the worst stack from each of
+  // its functions, and the image's allocation symbols.
+  std::vector<StackReport> numeric_stacks;
+  std::vector<std::string> numeric_allocations;
 };
 
 /// Configures the folder with targets/cortex-m4/arm-none-eabi.cmake and -DMBGEN_BOARD=cortex-m4
@@ -128,6 +133,12 @@ struct CortexM4Profile {
   long control_step_stack_bytes = -1;
 };
 CortexM4Profile profile_on_qemu(const CortexM4Build& build, int timeout_seconds = 120);
+
+/// What a numeric_check.elf (CortexM4Build::numeric_check_elf) printed: per result (mass_matrix, bias, inverse_dynamics,
+/// forward_dynamics, coriolis, dtau_dq, dtau_dqd) its entries, exactly (read from their bits).
+std::map<std::string, std::vector<double>> numeric_check_on_qemu(const ArmToolchain& toolchain,
+                                                                 const std::string& elf,
+                                                                 int timeout_seconds = 120);
 
 /// Writes `dir`/replay_input.h: MBGEN_REPLAY_STEPS and mbgen_replay_y[steps][MBGEN_FW_DOF], the
 /// measured hinge angles per sample, printed with 17 significant digits (the compiler rounds them
