@@ -92,7 +92,7 @@ struct Case {
 #ifdef MBGEN_BENCH_MUJOCO
     mujoco = std::make_unique<bench::MujocoEngine>(resolved);
 #endif
-    const int n = resolved.dof();
+    const int n = resolved.nv();
     const auto un = static_cast<unsigned>(n);
     out.assign(static_cast<std::size_t>(4 * n * n), 0.0);
     out2 = out;
@@ -132,7 +132,7 @@ struct Case {
       states.push_back(std::move(s));
     }
   }
-  int dof() const { return resolved.dof(); }
+  int dof() const { return resolved.nv(); }
   const State& state(std::size_t k) const { return states[k % states.size()]; }
 
   void generate() {

@@ -32,7 +32,7 @@ class MujocoEngine {
                                             model.name + ".xml", error));
     if (!m_) throw std::runtime_error(error);
     d_.reset(mj_makeData(m_.get()));
-    const int n = model.dof();
+    const int n = model.nv();
     if (m_->nv != n || m_->nq != n)   // a fixed base: hinges and slides only, qpos = dof order
       throw std::runtime_error("the MuJoCo model has another number of degrees of freedom");
     const mbgen::exporter::ExportLayout layout = mbgen::exporter::export_layout(model, {});

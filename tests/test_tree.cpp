@@ -154,7 +154,7 @@ std::unique_ptr<Tree> make_tree(const ResolvedModel& resolved) {
   auto t = std::make_unique<Tree>();
   const std::vector<tree::JointSpec> specs = tree_joint_specs(resolved);
   const double g[3] = {resolved.gravity.x(), resolved.gravity.y(), resolved.gravity.z()};
-  EXPECT_EQ(t->build(specs.data(), resolved.dof(), g).error, tree::kOk);
+  EXPECT_EQ(t->build(specs.data(), resolved.nv(), g).error, tree::kOk);
   return t;
 }
 
@@ -165,7 +165,7 @@ TEST(TreeForwardDynamicsTest, ArticulatedBodyAlgorithmAgreesWithTheFactorisation
   for (const auto& [label, resolved] : models()) {
     auto t = make_tree<DoubleTree>(resolved);
     auto ws = std::make_unique<DoubleTree::Workspace>();
-    const int n = resolved.dof();
+    const int n = resolved.nv();
     for (int trial = 0; trial < 5; ++trial) {
       const Eigen::VectorXd q = random_vector(rng, n, 3.0), qd = random_vector(rng, n, 2.0),
                             tau = random_vector(rng, n, 5.0);
@@ -212,10 +212,10 @@ TEST(TreeSinCosTest, MatchesTheLibrary) {
 TEST(TreeScalarTest, FloatAgreesWithDouble) {
   std::mt19937 rng(2);
   for (const auto& [label, resolved] : models()) {
-    if (label.rfind("chain", 0) == 0 && resolved.dof() > 7) continue;   // ill-conditioned M
+    if (label.rfind("chain", 0) == 0 && resolved.nv() > 7) continue;   // ill-conditioned M
     auto d = make_tree<DoubleTree>(resolved);
     auto f = make_tree<FloatTree>(resolved);
-    const int n = resolved.dof();
+    const int n = resolved.nv();
     const Eigen::VectorXf q = random_vector(rng, n, 1.5).cast<float>(),
                           qd = random_vector(rng, n, 1.0).cast<float>(),
                           qdd = random_vector(rng, n, 1.0).cast<float>();

@@ -344,7 +344,7 @@ std::string numeric_joint_table(const ResolvedModel& model, const FirmwareOption
       "namespace mbgen_numeric_joints {{\n\nconst double kGravity[3] = {};\n\n"
       "const mbgen::tree::JointSpec kJoints[{}] = {{\n{}}};\n\n}}  // namespace "
       "mbgen_numeric_joints\n\n#endif  // MBGEN_NUMERIC_JOINTS_HPP\n",
-      slash_comment(banner(model, options)), list(gravity, 3), model.dof(), rows);
+      slash_comment(banner(model, options)), list(gravity, 3), model.nv(), rows);
 }
 
 // mbgen_firmware.cmake: what the folder's CMakeLists.txt needs to know about it.
@@ -460,7 +460,7 @@ std::vector<FirmwareFile> numeric_fallback_files(const ResolvedModel& model,
     }
     files.push_back({name.substr(0, name.size() - 3),
                      fmt::format(fmt::runtime(text), fmt::arg("banner", banner(model, options)),
-                                 fmt::arg("dof", model.dof()),
+                                 fmt::arg("dof", model.nv()),
                                  fmt::arg("scalar", scalar_name(options.scalar)))});
   }
   files.push_back({"src/mbgen_numeric_joints.hpp", numeric_joint_table(model, options)});
