@@ -1,7 +1,8 @@
 # mbgen_firmware_writer: the firmware folder of a topology (docs/firmware.md). It carries the
 # folder's skeleton (templates/firmware/), the Cortex-M4F board support
-# (targets/cortex-m4/board/, as targets/cortex-m4/) and the controller headers
-# (runtime/include/mbgen/control/), compiled in.
+# (targets/cortex-m4/board/, as targets/cortex-m4/), the controller headers
+# (runtime/include/mbgen/control/) and the plant's headers for the host build
+# (runtime/include/mbgen/plant/), compiled in.
 file(GLOB_RECURSE MBGEN_FIRMWARE_SKELETON CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/templates/firmware/*)
 mbgen_embed_files(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_skeleton.cpp
   HEADER mbgen/firmware/firmware.hpp NAMESPACE mbgen::firmware
@@ -18,12 +19,19 @@ mbgen_embed_files(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_control.cpp
   HEADER mbgen/firmware/firmware.hpp NAMESPACE mbgen::firmware
   FUNCTION embedded_control_headers BASE ${PROJECT_SOURCE_DIR}/runtime/include/mbgen/control
   FILES ${MBGEN_CONTROL_HEADERS})
+file(GLOB MBGEN_PLANT_HEADERS CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/runtime/include/mbgen/plant/*.hpp)
+mbgen_embed_files(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_plant.cpp
+  HEADER mbgen/firmware/firmware.hpp NAMESPACE mbgen::firmware
+  FUNCTION embedded_plant_headers BASE ${PROJECT_SOURCE_DIR}/runtime/include/mbgen/plant
+  FILES ${MBGEN_PLANT_HEADERS})
 
 file(GLOB MBGEN_FIRMWARE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(mbgen_firmware_writer STATIC ${MBGEN_FIRMWARE_SOURCES}
             ${CMAKE_CURRENT_BINARY_DIR}/embedded_skeleton.cpp
             ${CMAKE_CURRENT_BINARY_DIR}/embedded_boards.cpp
-            ${CMAKE_CURRENT_BINARY_DIR}/embedded_control.cpp)
+            ${CMAKE_CURRENT_BINARY_DIR}/embedded_control.cpp
+            ${CMAKE_CURRENT_BINARY_DIR}/embedded_plant.cpp)
 target_include_directories(mbgen_firmware_writer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mbgen_firmware_writer PUBLIC mbgen_generator
                       PRIVATE fmt::fmt mbgen_warnings)

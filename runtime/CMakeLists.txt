@@ -1,9 +1,11 @@
 # mbgen_runtime: the numeric side, for any topology at run time. Its stages, each a folder of
 # include/mbgen/ and src/: topology (reading topology and resolved-model files, the module
 # library, the resolved model), spatial (spatial algebra), dynamics (the recursive algorithms,
-# the Chen-Yang reference engine), control (the freestanding controllers and EKF, header-only,
-# also copied into firmware), design (LQR, Hautus, Lyapunov), simulation (the closed loop, its
-# outputs), and support (process runner, SHA-256).
+# the Chen-Yang reference engine), control (the freestanding controllers, EKF and trajectory
+# table, header-only, also copied into firmware), plant (the freestanding RK4 step, joint limits
+# and measurement noise, header-only, also copied into the firmware's host build), design (LQR,
+# Hautus, Lyapunov), simulation (the closed loop, its outputs), and support (process runner,
+# SHA-256).
 file(GLOB_RECURSE MBGEN_RUNTIME_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 
 # The built-in module library ships as data (runtime/modules/library.json) and is compiled in,

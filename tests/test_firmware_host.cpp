@@ -244,14 +244,24 @@ TEST(FirmwareHost, SnakePidWithNoiseAndDisturbancesFloatMatchesSimulate) {
 TEST(FirmwareFolder, ControlHeadersAreVerbatimCopies) {
   const Built& b = built("quadruped-emitted", kQuadrupedGait, "float", "portable", false);
   ASSERT_EQ(b.emit.code, 0) << describe(b.emit);
-  const fs::path source = fs::path(MBGEN_SOURCE_DIR) / "runtime/include/mbgen/control";
-  int count = 0;
-  for (const auto& entry : fs::directory_iterator(source)) {
-    const fs::path copy = b.dir / "control/mbgen/control" / entry.path().filename();
-    EXPECT_EQ(read_text(copy), read_text(entry.path())) << copy;
-    ++count;
+  // The controllers, the EKF and the trajectory table for the control step; the plant's RK4
+  // step, joint limits and noise for the host build.
+  const std::pair<const char*, const char*> folders[] = {
+      {"runtime/include/mbgen/control", "control/mbgen/control"},
+      {"runtime/include/mbgen/plant", "host/mbgen/plant"}};
+  for (const auto& [from, to] : folders) {
+    const fs::path source = fs::path(MBGEN_SOURCE_DIR) / from;
+    int count = 0;
+    for (const auto& entry : fs::directory_iterator(source)) {
+      const fs::path copy = b.dir / to / entry.path().filename();
+      EXPECT_EQ(read_text(copy), read_text(entry.path())) << copy;
+      ++count;
+    }
+    EXPECT_GE(count, 3) << from;
   }
-  EXPECT_GE(count, 5);
+  EXPECT_TRUE(fs::exists(b.dir / "control/mbgen/control/trajectory_table.hpp"));
+  for (const char* name : {"rk4.hpp", "joint_limits.hpp", "gaussian_noise.hpp"})
+    EXPECT_TRUE(fs::exists(b.dir / "host/mbgen/plant" / name)) << name;
 }
 
 TEST(FirmwareFolder, ModuleTableFollowsTheTopology) {

@@ -400,6 +400,8 @@ FirmwareSources generate_firmware(const ResolvedModel& model, const FirmwareOpti
     if (f.name != plant.wrapper_file) add("host/" + f.name, f.text);
   for (const auto& [name, text] : embedded_control_headers())
     add("control/mbgen/control/" + name, text);
+  for (const auto& [name, text] : embedded_plant_headers())   // the host build's plant
+    add("host/mbgen/plant/" + name, text);
   if (options.target == Target::Blackfin)
     for (const auto& [name, text] : embedded_dsp_files()) add("dsp/" + name, text);
 

@@ -1,6 +1,8 @@
 // The step, sine and gait trajectories, and the legs the gait finds.
 #include "mbgen/simulation/trajectory.hpp"
 
+#include "mbgen/control/trajectory_table.hpp"
+
 #include <cmath>
 
 namespace mbgen::sim {
@@ -19,18 +21,9 @@ void Trajectory::initial_state(Eigen::VectorXd& q, Eigen::VectorXd& qd) const {
 
 void evaluate_table(const TrajectoryTable& table, double t, double* q, double* qd,
                     double* qdd) {
-  // The same expressions, in the same order, as templates/firmware/src/mbgen_firmware.cpp.
-  const std::size_t n = table.step.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    q[i] = t >= table.t_step ? table.step[i] : 0.0;
-    qd[i] = qdd[i] = 0.0;
-    const double a = table.amplitude[i], w = table.omega[i];
-    if (a == 0.0) continue;
-    const double angle = w * t + table.phase[i];
-    const double s = std::sin(angle), c = std::cos(angle);
-    q[i] += a * s;
-    qd[i] = a * w * c;
-    qdd[i] = -a * w * w * s;
+  for (std::size_t i = 0; i < table.step.size(); ++i) {
+    control::evaluate_trajectory_joint(table.step[i], table.amplitude[i], table.omega[i],
+                                       table.phase[i], table.t_step, t, q[i], qd[i], qdd[i]);
   }
 }
 

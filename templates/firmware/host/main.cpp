@@ -1,9 +1,10 @@
 // The host build: runs the firmware (mbgen_fw_organism_step, through the HAL) against the plant
 // and writes the CSV of `mbgen simulate` (docs/control.md, simulation-output.md). It reproduces
-// sim::simulate's loop step for step: the same initial state, software limits after every RK4
-// step and after a disturbance, disturbances at the first sample at or after their time,
-// measurement noise from std::mt19937_64 and the same Box-Muller code, the torque held between
-// samples. The plant is RK4 of the double-precision generated forward dynamics (mbgen_plant.h).
+// sim::simulate's loop step for step, with the simulator's own code for the plant (the verbatim
+// copies in mbgen/plant/): the same initial state, software limits after every RK4 step and
+// after a disturbance, disturbances at the first sample at or after their time, the same
+// measurement noise, the torque held between samples. The plant is RK4 of the double-precision
+// generated forward dynamics (mbgen_plant.h).
 //
 //   <prefix>_host [--duration S] [--dt S] [--noise VAR] [--seed N]
 //                 [--disturbance T:JOINT:RAD]... [--csv FILE]
@@ -11,6 +12,10 @@
 #include "mbgen_firmware.h"
 #include "mbgen_hal.h"
 #include "mbgen_plant.h"
+#include "mbgen/control/trajectory_table.hpp"
+#include "mbgen/plant/gaussian_noise.hpp"
+#include "mbgen/plant/joint_limits.hpp"
+#include "mbgen/plant/rk4.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -18,39 +23,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <random>
 #include <string>
 #include <vector>
 
 namespace {
 
 const int n = MBGEN_FW_DOF;
-const double kPi = 3.14159265358979323846;
-
-// N(0, 1) draws exactly as sim::GaussianNoise (runtime/src/simulation/plant.cpp).
-class GaussianNoise {
- public:
-  explicit GaussianNoise(std::uint64_t seed) : engine_(seed) {}
-  double next() {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    const double u1 = uniform(), u2 = uniform();
-    const double r = std::sqrt(-2.0 * std::log(u1));
-    spare_ = r * std::sin(2.0 * kPi * u2);
-    has_spare_ = true;
-    return r * std::cos(2.0 * kPi * u2);
-  }
-
- private:
-  double uniform() {   // 53 random bits, offset by half a unit: never 0, never 1
-    return (static_cast<double>(engine_() >> 11) + 0.5) * (1.0 / 9007199254740992.0);
-  }
-  std::mt19937_64 engine_;
-  bool has_spare_ = false;
-  double spare_ = 0.0;
-};
 
 struct Disturbance {
   double t = 0.0;
@@ -63,44 +41,7 @@ double g_measured[n];
 double g_applied[n];
 
 void apply_limits(double* q, double* qd) {
-  for (int i = 0; i < n; ++i) {
-    const double upper = mbgen_config::kUpper[i], lower = mbgen_config::kLower[i];
-    if (q[i] >= upper) {
-      q[i] = upper;
-      if (qd[i] > 0.0) qd[i] = 0.0;
-    } else if (q[i] <= lower) {
-      q[i] = lower;
-      if (qd[i] < 0.0) qd[i] = 0.0;
-    }
-  }
-}
-
-// One RK4 step, the same stages as sim::detail::rk4_step.
-void rk4_step(double h, const double* tau, double* q, double* qd) {
-  double a1[n], a2[n], a3[n], a4[n], qs[n], vs[n], v2[n], v3[n], v4[n];
-  mbgen_plant_forward_dynamics(q, qd, tau, a1);
-  for (int i = 0; i < n; ++i) {
-    qs[i] = q[i] + h / 2 * qd[i];
-    vs[i] = qd[i] + h / 2 * a1[i];
-    v2[i] = vs[i];
-  }
-  mbgen_plant_forward_dynamics(qs, vs, tau, a2);
-  for (int i = 0; i < n; ++i) {
-    qs[i] = q[i] + h / 2 * v2[i];
-    vs[i] = qd[i] + h / 2 * a2[i];
-    v3[i] = vs[i];
-  }
-  mbgen_plant_forward_dynamics(qs, vs, tau, a3);
-  for (int i = 0; i < n; ++i) {
-    qs[i] = q[i] + h * v3[i];
-    vs[i] = qd[i] + h * a3[i];
-    v4[i] = vs[i];
-  }
-  mbgen_plant_forward_dynamics(qs, vs, tau, a4);
-  for (int i = 0; i < n; ++i) {
-    q[i] += h / 6 * (qd[i] + 2 * v2[i] + 2 * v3[i] + v4[i]);
-    qd[i] += h / 6 * (a1[i] + 2 * a2[i] + 2 * a3[i] + a4[i]);
-  }
+  mbgen::plant::apply_joint_limits(n, mbgen_config::kLower, mbgen_config::kUpper, q, qd);
 }
 
 [[noreturn]] void usage(const std::string& message) {
@@ -195,15 +136,15 @@ Options parse_options(int argc, char** argv) {
 
 // The initial state: at rest at zero for a step, else on the trajectory at t = 0.
 void initial_state(double* q, double* qd) {
-  for (int i = 0; i < n; ++i) {
-    q[i] = qd[i] = 0.0;
-    if (mbgen_config::kTrajectoryStartsAtRest) continue;
-    const double a = mbgen_config::kTrajectoryAmplitude[i], w = mbgen_config::kTrajectoryOmega[i];
-    q[i] = 0.0 >= mbgen_config::kTrajectoryStepTime ? mbgen_config::kTrajectoryStep[i] : 0.0;
-    if (a == 0.0) continue;
-    const double angle = w * 0.0 + mbgen_config::kTrajectoryPhase[i];
-    q[i] += a * std::sin(angle);
-    qd[i] = a * w * std::cos(angle);
+  for (int i = 0; i < n; ++i) q[i] = qd[i] = 0.0;
+  if (!mbgen_config::kTrajectoryStartsAtRest) {
+    for (int i = 0; i < n; ++i) {
+      double qdd = 0.0;
+      mbgen::control::evaluate_trajectory_joint(
+          mbgen_config::kTrajectoryStep[i], mbgen_config::kTrajectoryAmplitude[i],
+          mbgen_config::kTrajectoryOmega[i], mbgen_config::kTrajectoryPhase[i],
+          mbgen_config::kTrajectoryStepTime, 0.0, q[i], qd[i], qdd);
+    }
   }
   apply_limits(q, qd);
 }
@@ -246,7 +187,7 @@ bool run_loop(const Options& o, std::string& out) {
   double q[n], qd[n];
   initial_state(q, qd);
   std::vector<bool> applied(o.disturbances.size(), false);
-  GaussianNoise noise(o.seed);
+  mbgen::plant::GaussianNoise noise(o.seed);
   const double sigma = std::sqrt(o.noise_variance);
   const long rows = o.samples + 1;
   for (long k = 0; k < rows; ++k) {
@@ -263,7 +204,7 @@ bool run_loop(const Options& o, std::string& out) {
     append_row(t, q, qd, out);
     if (k + 1 == rows) break;
     for (long s = 0; s < o.substeps; ++s) {
-      rk4_step(o.dt, g_applied, q, qd);
+      mbgen::plant::rk4_step<n>(mbgen_plant_forward_dynamics, n, o.dt, g_applied, q, qd);
       apply_limits(q, qd);
     }
     bool finite = true;

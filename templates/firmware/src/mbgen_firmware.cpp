@@ -6,6 +6,7 @@
 
 #include "mbgen_config.hpp"
 #include "mbgen_hal.h"
+#include "mbgen/control/trajectory_table.hpp"
 
 #include <math.h>
 
@@ -16,13 +17,6 @@ using config::kDof;
 using config::kModules;
 typedef config::Scalar Scalar;
 typedef mbgen::control::Control<config::Model, kDof, Scalar> ControlType;
-
-inline float math_sin(float x) { return sinf(x); }
-inline double math_sin(double x) { return sin(x); }
-inline float math_cos(float x) { return cosf(x); }
-inline double math_cos(double x) { return cos(x); }
-
-const double kTwoPi = 6.283185307179586476925286766559;
 
 config::Model g_model;
 ControlType g_control;
@@ -39,28 +33,15 @@ Scalar g_command[kModules];           // the torque last commanded
 
 bool valid_module(int module) { return module >= 0 && module < kModules; }
 
-// q_d, qd_d, qdd_d at t = k h from the table: per joint
-// q = (t >= t_step ? step : 0) + a sin(w t + phase). Time and angle in double, so that a float
-// build keeps its accuracy over long runs; the angle is reduced to one turn before it is rounded
-// to a float.
+// q_d, qd_d, qdd_d at t = k h from the table of mbgen_config.hpp
+// (mbgen/control/trajectory_table.hpp).
 void desired_state(long k) {
   const double t = static_cast<double>(k) * config::kSampleTime;
   for (int i = 0; i < kDof; ++i) {
-    Scalar q = t >= config::kTrajectoryStepTime ? Scalar(config::kTrajectoryStep[i]) : Scalar(0);
-    Scalar qd = Scalar(0), qdd = Scalar(0);
-    const double a = config::kTrajectoryAmplitude[i], w = config::kTrajectoryOmega[i];
-    if (a != 0.0) {
-      double angle = w * t + config::kTrajectoryPhase[i];
-      if (sizeof(Scalar) < sizeof(double)) angle = fmod(angle, kTwoPi);
-      const Scalar sa = Scalar(a), sw = Scalar(w);
-      const Scalar s = math_sin(Scalar(angle)), c = math_cos(Scalar(angle));
-      q += sa * s;
-      qd = sa * sw * c;
-      qdd = -sa * sw * sw * s;
-    }
-    g_q_d[i] = q;
-    g_qd_d[i] = qd;
-    g_qdd_d[i] = qdd;
+    mbgen::control::evaluate_trajectory_joint(
+        config::kTrajectoryStep[i], config::kTrajectoryAmplitude[i], config::kTrajectoryOmega[i],
+        config::kTrajectoryPhase[i], config::kTrajectoryStepTime, t, g_q_d[i], g_qd_d[i],
+        g_qdd_d[i]);
   }
 }
 

@@ -52,9 +52,11 @@ std::string firmware_config(const ResolvedModel& model, const FirmwareOptions& o
 
 /// Compiled in by CMake (firmware/CMakeLists.txt): the folder's skeleton, templates/firmware/**
 /// by relative path; the board support, targets/cortex-m4/board/** as targets/cortex-m4/**;
-/// the controller headers, runtime/include/mbgen/control/*.hpp by file name.
+/// the controller headers, runtime/include/mbgen/control/*.hpp, and the plant's,
+/// runtime/include/mbgen/plant/*.hpp, by file name.
 const std::map<std::string, std::string>& embedded_skeleton_files();
 const std::map<std::string, std::string>& embedded_board_files();
 const std::map<std::string, std::string>& embedded_control_headers();
+const std::map<std::string, std::string>& embedded_plant_headers();
 
 }  // namespace mbgen::firmware

@@ -1,36 +1,43 @@
-// The simulated plant: the numeric runtime integrated by RK4 at a fixed step, software joint
-// limits applied after every step, and the measurement noise (own Box-Muller over
-// std::mt19937_64, so the sequence is the same with every standard library).
+// The simulated plant: the numeric runtime integrated by RK4 at a fixed step, the software joint
+// limits after every step and after a disturbance, and the measurement noise. Those three are
+// the freestanding headers of mbgen/plant/, which the firmware folder's host build runs too.
 #pragma once
 
 #include "mbgen/dynamics/numeric_model.hpp"
+#include "mbgen/plant/gaussian_noise.hpp"
+#include "mbgen/simulation/scenario.hpp"
 
 #include <Eigen/Core>
 
-#include <cstdint>
-#include <random>
-
 namespace mbgen::sim {
 
-/// N(0, 1) draws: std::mt19937_64 (specified exactly by the standard) and Box-Muller.
-class GaussianNoise {
+class SimulatedPlant {
  public:
-  explicit GaussianNoise(std::uint64_t seed) : engine_(seed) {}
-  double next();
+  /// At the trajectory's initial state, put inside the limits.
+  SimulatedPlant(const ResolvedModel& model, const detail::Setup& setup,
+                 const Scenario& scenario);
+
+  const Eigen::VectorXd& q() const { return q_; }
+  const Eigen::VectorXd& qd() const { return qd_; }
+  bool finite() const { return q_.allFinite() && qd_.allFinite(); }
+
+  /// Adds delta to the joint's position, then applies the limits.
+  void disturb(int joint, double delta);
+  /// What the sensors read: y = q + N(0, variance), one draw per joint in order.
+  void measure(double* y);
+  /// One controller sample: the plant steps in it, tau held.
+  void advance(const double* tau);
 
  private:
-  double uniform();   // in (0, 1)
-  std::mt19937_64 engine_;
-  bool has_spare_ = false;
-  double spare_ = 0.0;
-};
+  void apply_limits();
 
-namespace detail {
-/// Puts joints beyond a limit back on it and zeroes their velocity into it.
-void apply_limits(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, double* q,
-                  double* qd, int n);
-void rk4_step(const NumericModel& plant, double h, const double* tau, Eigen::VectorXd& q,
-              Eigen::VectorXd& qd);
-}  // namespace detail
+  NumericModel dynamics_;
+  Eigen::VectorXd lower_, upper_;
+  double dt_;
+  long substeps_;
+  plant::GaussianNoise noise_;
+  double sigma_;
+  Eigen::VectorXd q_, qd_;
+};
 
 }  // namespace mbgen::sim

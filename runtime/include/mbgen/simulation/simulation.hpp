@@ -52,7 +52,6 @@ SimulationResult simulate(const ResolvedModel& model, const ControllerModel& con
   const detail::Setup setup = detail::prepare(model, scenario);
   const int n = setup.n;
   const ControllerSetup config = controller_setup(model, controller_model, scenario);
-  const NumericModel plant(model);
 
   SimulationResult r;
   for (const ResolvedJoint& joint : model.joints) r.joint_names.push_back(joint.name);
@@ -74,41 +73,34 @@ SimulationResult simulate(const ResolvedModel& model, const ControllerModel& con
     m->setZero(rows, n);
   r.t.reserve(static_cast<std::size_t>(rows));
 
-  Eigen::VectorXd q(n), qd(n), q_d(n), qd_d(n), qdd_d(n), y(n), tau(n);
-  scenario.trajectory->initial_state(q, qd);
-  detail::apply_limits(setup.lower, setup.upper, q.data(), qd.data(), n);
+  SimulatedPlant plant(model, setup, scenario);
+  Eigen::VectorXd q_d(n), qd_d(n), qdd_d(n), y(n), tau(n);
   std::vector<bool> applied(scenario.disturbances.size(), false);
-  GaussianNoise noise(scenario.seed);
-  const double sigma = std::sqrt(scenario.noise_variance);
   for (long k = 0; k < rows; ++k) {
     const double t = static_cast<double>(k) * scenario.control_dt;
     for (std::size_t d = 0; d < scenario.disturbances.size(); ++d) {
       const Disturbance& dist = scenario.disturbances[d];
       if (applied[d] || dist.t > t + 1e-9 * scenario.control_dt) continue;
       applied[d] = true;
-      q(dist.joint) += dist.delta;
-      detail::apply_limits(setup.lower, setup.upper, q.data(), qd.data(), n);
+      plant.disturb(dist.joint, dist.delta);
       r.disturbances_applied.push_back({t, dist.joint, dist.delta});
     }
     scenario.trajectory->evaluate(t, q_d.data(), qd_d.data(), qdd_d.data());
-    for (int i = 0; i < n; ++i) y(i) = sigma > 0.0 ? q(i) + sigma * noise.next() : q(i);
+    plant.measure(y.data());
     controller->step(q_d.data(), qd_d.data(), qdd_d.data(), y.data(), tau.data());
 
     r.t.push_back(t);
     r.q_des.row(k) = q_d;
     r.qd_des.row(k) = qd_d;
-    r.q.row(k) = q;
-    r.qd.row(k) = qd;
+    r.q.row(k) = plant.q();
+    r.qd.row(k) = plant.qd();
     r.y.row(k) = y;
     r.q_est.row(k) = Eigen::Map<const Eigen::VectorXd>(controller->q(), n);
     r.qd_est.row(k) = Eigen::Map<const Eigen::VectorXd>(controller->qd(), n);
     r.tau.row(k) = tau;
     if (k + 1 == rows) break;
-    for (long s = 0; s < setup.substeps; ++s) {
-      detail::rk4_step(plant, scenario.dt, tau.data(), q, qd);
-      detail::apply_limits(setup.lower, setup.upper, q.data(), qd.data(), n);
-    }
-    if (!q.allFinite() || !qd.allFinite() || !tau.allFinite()) {
+    plant.advance(tau.data());
+    if (!plant.finite() || !tau.allFinite()) {
       r.diverged = true;
       const long kept = k + 1;
       for (Eigen::MatrixXd* m :

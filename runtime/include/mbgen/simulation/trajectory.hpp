@@ -15,10 +15,11 @@
 
 namespace mbgen::sim {
 
-/// A trajectory as numbers the firmware evaluates without the STL (templates/firmware/src/mbgen_firmware.cpp):
-/// per joint i, q_i(t) = (t >= t_step ? step_i : 0) + amplitude_i sin(omega_i t + phase_i),
-/// with qd and qdd its derivatives (the step contributes none). Step, sine and gait are all of
-/// this form.
+/// A trajectory as numbers the firmware evaluates without the STL: per joint i,
+/// q_i(t) = (t >= t_step ? step_i : 0) + amplitude_i sin(omega_i t + phase_i), with qd and qdd
+/// its derivatives (the step contributes none). Step, sine and gait are all of this form.
+/// evaluate_table and the firmware's control step evaluate it with the same function
+/// (mbgen/control/trajectory_table.hpp).
 struct TrajectoryTable {
   std::vector<double> step, amplitude, omega, phase;   // n entries each
   double t_step = 0.0;                                 // s
