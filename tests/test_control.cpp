@@ -9,6 +9,8 @@
 #include "mbgen/topology/model_io.hpp"
 #include "mbgen/dynamics/numeric_model.hpp"
 #include "mbgen/simulation/simulation.hpp"
+#include "mbgen/support/process.hpp"
+#include "support/process.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
@@ -432,13 +434,13 @@ std::string temp_path(const std::string& name) {
           ("mbgen_test_control_" + std::to_string(::getpid()) + "_" + name)).string();
 }
 
+// Runs mbgen with the blank-separated `args`; its exit code, stdout and stderr into `out`.
 int run(const std::string& args, std::string* out = nullptr) {
-  const std::string stdout_path = temp_path("stdout.txt");
-  const int status =
-      std::system((std::string(MBGEN_EXE) + " " + args + " > " + stdout_path + " 2>&1").c_str());
-  if (out) *out = read_text(stdout_path);
-  std::remove(stdout_path.c_str());
-  return WEXITSTATUS(status);
+  std::vector<std::string> argv = {MBGEN_EXE};
+  for (const std::string& word : split_words(args)) argv.push_back(word);
+  const testing::RunResult r = testing::run_program(argv);
+  if (out) *out = r.out + r.err;
+  return r.code;
 }
 
 TEST(SimulateCliTest, SameSeedGivesTheSameCsvByteForByte) {
@@ -513,7 +515,7 @@ TEST(SimulateCliTest, BadInputExitsWithTwo) {
 }
 
 TEST(SimulateCliTest, PlotIsAPng) {
-  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) GTEST_SKIP() << "no gnuplot";
+  if (find_program("gnuplot").empty()) GTEST_SKIP() << "no gnuplot";
   const std::string png = temp_path("plot.png");
   ASSERT_EQ(run("simulate " + example("pendulum2.json") +
                 " --controller pid --trajectory sine --duration 0.6 --disturbance 0.3:0:-0.15 "
@@ -551,7 +553,7 @@ TEST(GeneratedModelTest, SimulationWithCompiledModelMatchesTheNumericModel) {
 // The firmware compiles these same headers with a generated model: C++11, no exceptions, no
 // RTTI, warnings as errors; the float build must give the double run's torques to float accuracy.
 TEST(GeneratedModelTest, ControlHeadersBuildFreestandingWithTheGeneratedWrapper) {
-  if (std::system("command -v c++ > /dev/null 2>&1") != 0) GTEST_SKIP() << "no c++";
+  if (find_program("c++").empty() || find_program("cc").empty()) GTEST_SKIP() << "no cc, c++";
   generator::GenerateOptions options;
   options.scalar = generator::Scalar::Float;
   const generator::GeneratedCode code = generator::generate(pendulum(), options);
@@ -574,14 +576,19 @@ TEST(GeneratedModelTest, ControlHeadersBuildFreestandingWithTheGeneratedWrapper)
       << "  for (int k = 0; k < 5; ++k) { float y[2] = {0.01f * k, -0.02f * k};\n"
       << "    c.step(qd, z, z, y, tau); printf(\"%.9g %.9g\\n\", tau[0], tau[1]); }\n"
       << "  return 0;\n}\n";
-  const std::string exe = (dir / "firmware").string();
-  const std::string cmd = "cd " + dir.string() + " && cc -std=c99 -O1 -c " + c_file +
-                          " -o dyn.o && c++ -std=c++11 -O1 -fno-exceptions -fno-rtti -Wall "
-                          "-Wextra -Werror -I" + std::string(MBGEN_SOURCE_DIR) +
-                          "/runtime/include -I. main.cpp dyn.o -lm -o firmware && ./firmware > "
-                          "out.txt";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  std::ifstream out(dir / "out.txt");
+  const testing::RunOptions in_dir = {dir, {}, {}};
+  const std::vector<std::vector<std::string>> steps = {
+      {"cc", "-std=c99", "-O1", "-c", c_file, "-o", "dyn.o"},
+      {"c++", "-std=c++11", "-O1", "-fno-exceptions", "-fno-rtti", "-Wall", "-Wextra", "-Werror",
+       "-I" + std::string(MBGEN_SOURCE_DIR) + "/runtime/include", "-I.", "main.cpp", "dyn.o",
+       "-lm", "-o", "firmware"},
+      {(dir / "firmware").string()}};
+  testing::RunResult r;
+  for (const std::vector<std::string>& step : steps) {
+    r = testing::run_program(step, in_dir);
+    ASSERT_EQ(r.code, 0) << step[0] << ": " << testing::describe(r);
+  }
+  std::istringstream out(r.out);
   // The same steps on the host, in double with the numeric model.
   const NumericModel model(pendulum());
   control::Control<NumericModel, 2> host;

@@ -3,6 +3,9 @@
 // the checked-in files byte for byte, each file's banner must record that command, and every
 // folder of generated/ and every example topology must have its line.
 // Refresh with: cmake --build build --target refresh-generated
+#include "mbgen/support/process.hpp"
+#include "support/process.hpp"
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -76,9 +79,11 @@ TEST(GeneratedFolderTest, RegeneratingEveryFolderGivesIdenticalFiles) {
   const std::vector<Command> commands = regenerate_commands();
   ASSERT_GE(commands.size(), 3u);
   for (const Command& c : commands) {
-    const std::string run = "cd '" + scratch.string() + "' && '" + MBGEN_EXE + "' " +
-                            c.line.substr(6) + " --quiet > /dev/null";
-    ASSERT_EQ(std::system(run.c_str()), 0) << run;
+    std::vector<std::string> argv = {MBGEN_EXE};
+    for (const std::string& word : mbgen::split_words(c.line.substr(6))) argv.push_back(word);
+    argv.push_back("--quiet");
+    const mbgen::testing::RunResult r = mbgen::testing::run_program(argv, {scratch, {}, {}});
+    ASSERT_EQ(r.code, 0) << c.line << "\n" << mbgen::testing::describe(r);
     const fs::path folder = kSource / "generated" / c.folder;
     const fs::path fresh = scratch / "generated" / c.folder;
     std::set<std::string> expected, produced;

@@ -9,6 +9,7 @@
 #include "mbgen/generator/function_registry.hpp"
 #include "mbgen/topology/model_io.hpp"
 #include "support/compare.hpp"
+#include "support/process.hpp"
 #include "support/random_models.hpp"
 
 #include <fmt/format.h>
@@ -56,7 +57,11 @@ fs::path write_generated(const generator::GeneratedCode& code, const std::string
   return dir;
 }
 
-int run(const std::string& command) { return std::system((command + " > /dev/null 2>&1").c_str()); }
+// Runs a compiler: "" if it succeeds, else its exit code and messages.
+std::string compile(const std::vector<std::string>& argv) {
+  const testing::RunResult r = testing::run_program(argv);
+  return r.code == 0 ? std::string() : testing::describe(r);
+}
 
 TEST(EmittedCodeTest, CompilesAsStrictC99AndAsCppWithoutExceptionsOrRtti) {
   // The quadruped, and the horizontal snake, whose gravity reads no input at all (an unused
@@ -76,19 +81,23 @@ TEST(EmittedCodeTest, CompilesAsStrictC99AndAsCppWithoutExceptionsOrRtti) {
     const auto code = generator::generate(model, options);
     const fs::path dir = write_generated(code, v.tag);
     const std::string c_file = (dir / code.source_file).string();
-    EXPECT_EQ(run(fmt::format("cc -std=c99 -Wall -Wextra -Werror -pedantic -I{} -c {} -o {}/c.o",
-                              dir.string(), c_file, dir.string())), 0) << v.tag << ": as C99";
-    EXPECT_EQ(run(fmt::format("c++ -std=c++11 -x c++ -Wall -Wextra -Werror -pedantic "
-                              "-fno-exceptions -fno-rtti -I{} -c {} -o {}/cpp.o",
-                              dir.string(), c_file, dir.string())), 0) << v.tag << ": as C++";
+    const std::string include = "-I" + dir.string();
+    EXPECT_EQ(compile({"cc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", include, "-c",
+                       c_file, "-o", (dir / "c.o").string()}), "")
+        << v.tag << ": as C99";
+    EXPECT_EQ(compile({"c++", "-std=c++11", "-x", "c++", "-Wall", "-Wextra", "-Werror",
+                       "-pedantic", "-fno-exceptions", "-fno-rtti", include, "-c", c_file, "-o",
+                       (dir / "cpp.o").string()}), "")
+        << v.tag << ": as C++";
     // The C++ wrapper, used the way a controller uses a model.
     std::ofstream(dir / "use.cpp") << fmt::format(
         "#include \"{0}\"\n"
         "int main() {{ mbgen_generated::{2} m; {1} q[{3}] = {{0}}, M[{3} * {3}];\n"
         "  m.mass_matrix(q, M); return M[0] > 0 ? 0 : 1; }}\n", code.wrapper_file,
         generator::scalar_name(v.scalar), code.class_name, model.nv());
-    EXPECT_EQ(run(fmt::format("c++ -std=c++11 -Wall -Wextra -Werror -fno-exceptions -fno-rtti "
-                              "-I{0} -c {0}/use.cpp -o {0}/use.o", dir.string())), 0)
+    EXPECT_EQ(compile({"c++", "-std=c++11", "-Wall", "-Wextra", "-Werror", "-fno-exceptions",
+                       "-fno-rtti", include, "-c", (dir / "use.cpp").string(), "-o",
+                       (dir / "use.o").string()}), "")
         << v.tag << ": C++ wrapper";
     fs::remove_all(dir);
   }

@@ -1,6 +1,7 @@
 #include "mbgen/generator/compiled_model.hpp"
 
 #include "mbgen/generator/templates.hpp"
+#include "mbgen/support/process.hpp"
 
 #include <dlfcn.h>
 #include <fmt/format.h>
@@ -26,6 +27,10 @@ std::string environment(const char* name) {
   return value ? value : "";
 }
 
+// The largest generated model compiles in about a minute at -O2; a hung compiler must not hang
+// the caller.
+constexpr int kCompileSeconds = 3600;
+
 fs::path default_cache_dir() {
   if (const std::string dir = environment("MBGEN_CACHE_DIR"); !dir.empty()) return dir;
   if (const std::string dir = environment("XDG_CACHE_HOME"); !dir.empty()) return fs::path(dir) / "mbgen";
@@ -38,19 +43,6 @@ void write_file(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
   if (!out) throw std::runtime_error("cannot write " + path.string());
-}
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
 }
 
 // Calls a generated C function of A inputs and B outputs, void f(const S*..., S*...), whatever A
@@ -142,21 +134,28 @@ std::shared_ptr<CompiledModel> CompiledModel::build(const ResolvedModel& model,
     // build never leaves a half-written object where another process would load it.
     const fs::path work = cache / fmt::format("build-{}-{}", key, getpid());
     fs::create_directories(work);
-    std::string command = compiler + " -std=c99 " + compile_options.optimisation +
-                          " -fPIC -shared -I" + shell_quote(work.string());
+    std::vector<std::string> argv = split_words(compiler);   // $CC may be "ccache gcc"
+    if (argv.empty()) throw std::runtime_error("no C compiler: $CC is blank");
+    for (const std::string& flag : {std::string("-std=c99"), compile_options.optimisation})
+      for (const std::string& word : split_words(flag)) argv.push_back(word);
+    argv.insert(argv.end(), {"-fPIC", "-shared", "-I" + work.string()});
     for (const GeneratedFile& f : sources) {
       write_file(work / f.name, f.text);
       if (f.name.size() > 2 && f.name.substr(f.name.size() - 2) == ".c")
-        command += " " + shell_quote((work / f.name).string());
+        argv.push_back((work / f.name).string());
     }
     const fs::path temporary = work / "model.so";
-    const fs::path log = work / "compile.log";
-    command += " -o " + shell_quote(temporary.string()) + " -lm > " + shell_quote(log.string()) + " 2>&1";
-    if (std::system(command.c_str()) != 0) {
-      const std::string output = read_file(log);
-      throw std::runtime_error("compiling the generated code failed (" + work.string() +
-                               "):\n" + output);
+    argv.insert(argv.end(), {"-o", temporary.string(), "-lm"});
+    const std::string failed = "compiling the generated code failed (" + work.string() + "):\n";
+    ToolRun run;
+    try {
+      run = run_tool(argv, "", kCompileSeconds);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(failed + e.what());
     }
+    if (run.timed_out)
+      throw std::runtime_error(failed + fmt::format("timed out after {} s", kCompileSeconds));
+    if (run.exit_code != 0) throw std::runtime_error(failed + run.out + run.err);
     fs::rename(temporary, library);
     std::error_code ignored;
     fs::remove_all(work, ignored);

@@ -1,6 +1,8 @@
 // The simulator's outputs: metrics, CSV, JSON summary, table, files and the gnuplot figure.
 #include "mbgen/simulation/simulation.hpp"
 
+#include "mbgen/support/process.hpp"
+
 #include <fmt/format.h>
 
 #include <unistd.h>
@@ -226,23 +228,8 @@ std::string gnuplot_quote(const std::string& text) {
   return s + "'";
 }
 
-bool on_path(const std::string& program) {
-  const char* path = std::getenv("PATH");
-  if (!path) return false;
-  std::stringstream folders(path);
-  std::string folder;
-  while (std::getline(folders, folder, ':')) {
-    if (folder.empty()) folder = ".";
-    if (::access((folder + "/" + program).c_str(), X_OK) == 0) return true;
-  }
-  return false;
-}
-
-std::string shell_quote(const std::string& text) {
-  std::string s = "'";
-  for (char c : text) s += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return s + "'";
-}
+// A plot takes gnuplot well under a second; a hung gnuplot must not hang mbgen.
+constexpr int kGnuplotSeconds = 300;
 
 }  // namespace
 
@@ -288,7 +275,7 @@ std::string gnuplot_script(const SimulationResult& r, const std::string& csv_pat
 
 void render_plot(const SimulationResult& r, const std::string& csv_path,
                  const std::string& png_path, const std::string& title) {
-  if (!on_path("gnuplot")) {
+  if (find_program("gnuplot").empty()) {
     throw std::runtime_error("--plot needs gnuplot, which is not on PATH: install it (Debian and "
                              "Ubuntu: apt-get install gnuplot-nox, or the package gnuplot)");
   }
@@ -296,17 +283,10 @@ void render_plot(const SimulationResult& r, const std::string& csv_path,
   const std::string temporary_png = png_path + ".tmp" + suffix + ".png";
   const std::string script_path = png_path + ".tmp" + suffix + ".gp";
   write_file_atomically(script_path, gnuplot_script(r, csv_path, temporary_png, title));
-  const std::string command = "gnuplot " + shell_quote(script_path) + " 2>&1";
-  std::string output;
-  int status = -1;
-  if (FILE* pipe = ::popen(command.c_str(), "r")) {
-    char buffer[512];
-    std::size_t got;
-    while ((got = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) output.append(buffer, got);
-    status = ::pclose(pipe);
-  }
+  const ToolRun run = run_tool({"gnuplot", script_path}, "", kGnuplotSeconds);
+  const std::string output = run.out + run.err;
   std::remove(script_path.c_str());
-  if (status != 0) {
+  if (run.timed_out || run.exit_code != 0) {
     std::remove(temporary_png.c_str());
     throw std::runtime_error("gnuplot failed to draw " + png_path + ": " + output);
   }

@@ -51,18 +51,6 @@ std::string run_checked(const std::vector<std::string>& argv, const fs::path& cw
   return r.out;
 }
 
-std::string find_on_path(const std::string& name) {
-  const char* path = std::getenv("PATH");
-  std::stringstream dirs(path ? path : "/usr/bin:/bin");
-  std::string dir;
-  while (std::getline(dirs, dir, ':')) {
-    if (dir.empty()) continue;
-    const fs::path candidate = fs::path(dir) / name;
-    if (access(candidate.c_str(), X_OK) == 0) return candidate.string();
-  }
-  return "";
-}
-
 // A readable name: demangled, and a local function's "<file>:" qualifier (how the .ci files keep
 // static functions of different objects apart) cut to the file's name.
 std::string demangle(const std::string& name) {
@@ -88,11 +76,11 @@ const char* const kCpuFlags[] = {"-mcpu=cortex-m4", "-mfpu=fpv4-sp-d16", "-mfloa
 
 ArmToolchain find_arm_toolchain() {
   ArmToolchain t;
-  t.gcc = find_on_path("arm-none-eabi-gcc");
-  t.gxx = find_on_path("arm-none-eabi-g++");
-  t.size = find_on_path("arm-none-eabi-size");
-  t.objdump = find_on_path("arm-none-eabi-objdump");
-  t.nm = find_on_path("arm-none-eabi-nm");
+  t.gcc = find_program("arm-none-eabi-gcc");
+  t.gxx = find_program("arm-none-eabi-g++");
+  t.size = find_program("arm-none-eabi-size");
+  t.objdump = find_program("arm-none-eabi-objdump");
+  t.nm = find_program("arm-none-eabi-nm");
   if (t.gcc.empty() || t.gxx.empty() || t.size.empty() || t.objdump.empty() || t.nm.empty()) {
     throw std::runtime_error(
         "the Arm cross toolchain (arm-none-eabi-gcc, -g++, -size, -objdump, -nm) is not on PATH: "
@@ -110,7 +98,7 @@ ArmToolchain find_arm_toolchain() {
         "newlib-nano for the Cortex-M4F (libc_nano.a) is missing: install the Debian package "
         "libnewlib-arm-none-eabi");
   }
-  t.qemu = find_on_path("qemu-system-arm");
+  t.qemu = find_program("qemu-system-arm");
   return t;
 }
 

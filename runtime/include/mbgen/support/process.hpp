@@ -1,6 +1,7 @@
-// Running external programs (compilers, cmake, QEMU, the firmware's host build): output
-// captured, a timeout that kills the whole process group, an adjusted environment. Used by the
-// Cortex-M4 build and runs, and by the tests.
+// Running external programs (compilers, cmake, QEMU, gnuplot, the firmware's host build): output
+// captured, a timeout that kills the whole process group, an adjusted environment, no shell.
+// mbgen runs every external program through run_tool: the plots, the compile-and-load of
+// generated code, the Cortex-M4 build and runs, and the tests.
 #pragma once
 
 #include <string>
@@ -28,6 +29,13 @@ struct ToolEnvironment {
 /// captured; its process group is killed after `timeout_seconds`. Throws if it cannot start.
 ToolRun run_tool(const std::vector<std::string>& argv, const std::string& cwd,
                  int timeout_seconds, const ToolEnvironment& environment = {});
+
+/// The path of `name` on PATH (an empty entry is the current folder), "" if no executable
+/// file of that name is there.
+std::string find_program(const std::string& name);
+
+/// `text` split at blanks: a command given in one string, such as $CC = "ccache gcc".
+std::vector<std::string> split_words(const std::string& text);
 
 /// The whole content of a file ("" if it cannot be read).
 std::string read_text_file(const std::string& path);
