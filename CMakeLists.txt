@@ -1,8 +1,18 @@
 cmake_minimum_required(VERSION 3.18)
 project(mbgen VERSION 0.1.0 LANGUAGES CXX C)
 
+# At the top level, or a subproject (add_subdirectory, FetchContent) of another build: then
+# the tests, the benchmarks and the install rules are off unless asked for.
+string(COMPARE EQUAL "${CMAKE_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}" MBGEN_TOP_LEVEL)
+
+option(MBGEN_RUNTIME_ONLY
+       "Build only mbgen::runtime (numeric runtime, controllers): Eigen, fmt, nlohmann-json" OFF)
+option(MBGEN_BUILD_TESTS "Build the test suite" ${MBGEN_TOP_LEVEL})
+option(MBGEN_BUILD_BENCH "Build the benchmarks" ${MBGEN_TOP_LEVEL})
+option(MBGEN_INSTALL "Generate the install rules and the CMake package" ${MBGEN_TOP_LEVEL})
+
 # Release unless the user asks otherwise: the runtime is benchmarked and the tests are heavy.
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+if(MBGEN_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
@@ -11,13 +21,19 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-option(MBGEN_BUILD_TESTS "Build the test suite" ON)
-option(MBGEN_BUILD_BENCH "Build the benchmarks" ON)
+if(MBGEN_RUNTIME_ONLY AND (MBGEN_BUILD_TESTS OR MBGEN_BUILD_BENCH))
+  # The tests and benchmarks need the generator, GoogleTest and KDL.
+  message(STATUS "MBGEN_RUNTIME_ONLY: the tests and benchmarks are not built")
+  set(MBGEN_BUILD_TESTS OFF)
+  set(MBGEN_BUILD_BENCH OFF)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
-find_package(CLI11 REQUIRED)
+if(NOT MBGEN_RUNTIME_ONLY)
+  find_package(CLI11 REQUIRED)
+endif()
 
 # Warnings for the project's own code only (third-party headers are included as SYSTEM).
 add_library(mbgen_warnings INTERFACE)
@@ -43,12 +59,20 @@ endif()
 # model -> numeric runtime | symbolic generator -> emitted code -> firmware folder -> targets;
 # the profiler and the command line on top.
 add_subdirectory(runtime)
-add_subdirectory(plant)
-add_subdirectory(generator)
-add_subdirectory(targets)
-add_subdirectory(firmware)
-add_subdirectory(profile)
-add_subdirectory(cli)
+add_library(mbgen::runtime ALIAS mbgen_runtime)
+if(NOT MBGEN_RUNTIME_ONLY)
+  add_subdirectory(plant)
+  add_subdirectory(generator)
+  add_library(mbgen::generator ALIAS mbgen_generator)
+  add_subdirectory(targets)
+  add_subdirectory(firmware)
+  add_subdirectory(profile)
+  add_subdirectory(cli)
+endif()
+
+if(MBGEN_INSTALL)
+  include(cmake/Install.cmake)
+endif()
 
 if(MBGEN_BUILD_TESTS)
   enable_testing()

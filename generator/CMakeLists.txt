@@ -22,9 +22,10 @@ file(GLOB MBGEN_GENERATOR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 add_library(mbgen_generator STATIC ${MBGEN_GENERATOR_SOURCES}
             ${CMAKE_CURRENT_BINARY_DIR}/embedded_model_templates.cpp
             ${CMAKE_CURRENT_BINARY_DIR}/embedded_dsp_files.cpp)
-target_include_directories(mbgen_generator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(mbgen_generator PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(mbgen_generator PUBLIC mbgen_runtime PkgConfig::GINAC ${CMAKE_DL_LIBS}
-                      PRIVATE fmt::fmt mbgen_warnings)
+                      PRIVATE fmt::fmt $<BUILD_INTERFACE:mbgen_warnings>)
 
 # generated/ holds the emitted code of the examples, checked in; generated/regenerate.txt lists
 # the command that writes each folder. test_generated_golden reruns them and fails when a file is

@@ -18,10 +18,12 @@ configure_file(${CMAKE_CURRENT_SOURCE_DIR}/src/topology/builtin_modules.cpp.in
 
 add_library(mbgen_runtime STATIC ${MBGEN_RUNTIME_SOURCES}
             ${CMAKE_CURRENT_BINARY_DIR}/builtin_modules.cpp)
-target_include_directories(mbgen_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(mbgen_runtime
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_features(mbgen_runtime PUBLIC cxx_std_17)
 target_link_libraries(mbgen_runtime
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE fmt::fmt mbgen_warnings)
+  PRIVATE fmt::fmt $<BUILD_INTERFACE:mbgen_warnings>)
 target_compile_definitions(mbgen_runtime PUBLIC MBGEN_VERSION="${PROJECT_VERSION}")
 set_target_properties(mbgen_runtime PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -27,6 +27,9 @@ foreach(test_source ${MBGEN_TESTS})
     message(STATUS "DART (libdart-dev, libdart-utils-urdf-dev) not found: ${test_name} is not built")
     continue()
   endif()
+  if(test_name STREQUAL "test_install" AND NOT MBGEN_INSTALL)
+    continue()   # nothing to install
+  endif()
   add_executable(${test_name} ${test_source})
   if(test_name MATCHES "mujoco")
     target_link_libraries(${test_name} PRIVATE mbgen_plant_mujoco)
@@ -44,6 +47,13 @@ foreach(test_source ${MBGEN_TESTS})
     # Its second translation unit builds the control headers for the Blackfin DSP library.
     target_sources(${test_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/blackfin/ekf_run_blackfin.cpp)
     target_link_libraries(${test_name} PRIVATE mbgen_dsp_host)
+  endif()
+  if(test_name STREQUAL "test_install")
+    target_compile_definitions(${test_name} PRIVATE
+      MBGEN_BINARY_DIR="${PROJECT_BINARY_DIR}"
+      MBGEN_CXX_COMPILER="${CMAKE_CXX_COMPILER}"
+      MBGEN_CXX_COMPILER_LAUNCHER="${CMAKE_CXX_COMPILER_LAUNCHER}"
+      MBGEN_SANITIZE_FLAGS="")
   endif()
   if(test_name STREQUAL "test_dsp_host")
     # Only this test sees the host DSP headers (their names, vector.h and matrix.h, are generic).
