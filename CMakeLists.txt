@@ -10,6 +10,9 @@ option(MBGEN_RUNTIME_ONLY
 option(MBGEN_BUILD_TESTS "Build the test suite" ${MBGEN_TOP_LEVEL})
 option(MBGEN_BUILD_BENCH "Build the benchmarks" ${MBGEN_TOP_LEVEL})
 option(MBGEN_INSTALL "Generate the install rules and the CMake package" ${MBGEN_TOP_LEVEL})
+option(MBGEN_WERROR "Treat warnings in mbgen's own code as errors" OFF)
+set(MBGEN_SANITIZE "" CACHE STRING
+    "Sanitizers for every target, as -fsanitize= takes them, e.g. address,undefined")
 
 # Release unless the user asks otherwise: the runtime is benchmarked and the tests are heavy.
 if(MBGEN_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -37,7 +40,15 @@ endif()
 
 # Warnings for the project's own code only (third-party headers are included as SYSTEM).
 add_library(mbgen_warnings INTERFACE)
-target_compile_options(mbgen_warnings INTERFACE -Wall -Wextra)
+target_compile_options(mbgen_warnings INTERFACE -Wall -Wextra $<$<BOOL:${MBGEN_WERROR}>:-Werror>)
+
+# Sanitizers (docs/architecture.md): every target of this directory and below, compiled and
+# linked with them; a report aborts the program, so a test that triggers one fails.
+if(MBGEN_SANITIZE)
+  add_compile_options(-fsanitize=${MBGEN_SANITIZE} -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${MBGEN_SANITIZE})
+endif()
 
 include(cmake/EmbedFiles.cmake)
 

@@ -1,4 +1,11 @@
 # Every tests/test_*.cpp is one GoogleTest executable; tests/support/*.cpp is shared among them.
+#
+# Every test has one ctest label (ctest -L LABEL), set by labels.cmake.in:
+#   unit       in-process and quick: ctest -L unit (build them: the target unit-tests)
+#   generated  compiles generated code, or regenerates generated/
+#   firmware   writes firmware folders and builds and runs their host build
+#   qemu       cross-builds for the Cortex-M4F and runs on QEMU
+#   install    installs mbgen and builds examples/consumer against it
 find_package(GTest REQUIRED)
 find_package(orocos_kdl REQUIRED)
 include(GoogleTest)
@@ -30,6 +37,7 @@ foreach(test_source ${MBGEN_TESTS})
   if(test_name STREQUAL "test_install" AND NOT MBGEN_INSTALL)
     continue()   # nothing to install
   endif()
+  list(APPEND MBGEN_TEST_EXECUTABLES ${test_name})
   add_executable(${test_name} ${test_source})
   if(test_name MATCHES "mujoco")
     target_link_libraries(${test_name} PRIVATE mbgen_plant_mujoco)
@@ -53,7 +61,7 @@ foreach(test_source ${MBGEN_TESTS})
       MBGEN_BINARY_DIR="${PROJECT_BINARY_DIR}"
       MBGEN_CXX_COMPILER="${CMAKE_CXX_COMPILER}"
       MBGEN_CXX_COMPILER_LAUNCHER="${CMAKE_CXX_COMPILER_LAUNCHER}"
-      MBGEN_SANITIZE_FLAGS="")
+      MBGEN_SANITIZE_FLAGS="${MBGEN_SANITIZE}")
   endif()
   if(test_name STREQUAL "test_dsp_host")
     # Only this test sees the host DSP headers (their names, vector.h and matrix.h, are generic).
@@ -64,3 +72,13 @@ foreach(test_source ${MBGEN_TESTS})
                        PROPERTIES TIMEOUT 900
                        ENVIRONMENT "MBGEN_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")
 endforeach()
+
+# The labels, once ctest has the discovered tests' names (<executable>_TESTS); and the target
+# that builds the executables with unit tests (all but those labelled otherwise as a whole).
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/labels.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/labels.cmake
+               @ONLY)
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/labels.cmake)
+set(MBGEN_UNIT_EXECUTABLES ${MBGEN_TEST_EXECUTABLES})
+list(REMOVE_ITEM MBGEN_UNIT_EXECUTABLES test_firmware_targets test_firmware_host test_generator
+     test_generated_golden test_install)
+add_custom_target(unit-tests DEPENDS ${MBGEN_UNIT_EXECUTABLES})
