@@ -6,7 +6,9 @@
 #include "mbgen/dynamics/numeric_model.hpp"
 #include "mbgen/generator/compiled_model.hpp"
 #include "mbgen/generator/function_registry.hpp"
+#include "mbgen/support/process.hpp"
 #include "mbgen/topology/model_io.hpp"
+#include "support/process.hpp"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -174,13 +176,19 @@ TEST(FunctionRegistryTest, EveryFunctionIsEmittedAndDeclaredWithTheRegistrysSize
   }
 }
 
-int run(const std::string& command) { return std::system((command + " > /dev/null 2>&1").c_str()); }
+// Runs one step of a build in `dir`: "" if it succeeds, else its exit code and messages.
+std::string run_in(const fs::path& dir, const std::vector<std::string>& argv) {
+  testing::RunOptions options;
+  options.cwd = dir;
+  const testing::RunResult r = testing::run_program(argv, options);
+  return r.code == 0 ? std::string() : testing::describe(r);
+}
 
 TEST(FunctionRegistryTest, TheWrapperBindsEveryFunctionWithItsSignature) {
   // A program written from the registry alone: every function must be a member of the wrapper
   // with the registry's signature, and calling it must compile (-Wshadow too: a parameter named
   // like its member function must not warn).
-  if (run("command -v c++") != 0) GTEST_SKIP() << "no c++";
+  if (find_program("c++").empty()) GTEST_SKIP() << "no c++";
   for (const bool params : {false, true}) {
     generator::GenerateOptions options;
     options.scalar = generator::Scalar::Float;
@@ -214,11 +222,13 @@ TEST(FunctionRegistryTest, TheWrapperBindsEveryFunctionWithItsSignature) {
     }
     program += fmt::format("  return w.nv() == {} ? 0 : 1;\n}}\n", model.nv());
     std::ofstream(dir / "use.cpp") << program;
-    EXPECT_EQ(run(fmt::format("cd {0} && cc -std=c99 -c {1} -o dyn.o && "
-                              "c++ -std=c++11 -Wall -Wextra -Wshadow -Werror -fno-exceptions "
-                              "-fno-rtti -I. use.cpp dyn.o -lm -o use && ./use",
-                              dir.string(), code.source_file)), 0)
-        << "the wrapper does not bind the registry (" << dir << ")\n" << program;
+    const std::string built =
+        run_in(dir, {"cc", "-std=c99", "-c", code.source_file, "-o", "dyn.o"}) +
+        run_in(dir, {"c++", "-std=c++11", "-Wall", "-Wextra", "-Wshadow", "-Werror",
+                     "-fno-exceptions", "-fno-rtti", "-I.", "use.cpp", "dyn.o", "-lm", "-o",
+                     "use"});
+    ASSERT_EQ(built, "") << "the wrapper does not bind the registry (" << dir << ")\n" << program;
+    EXPECT_EQ(run_in(dir, {(dir / "use").string()}), "") << "use: nv() differs";
     fs::remove_all(dir);
   }
 }

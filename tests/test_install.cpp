@@ -103,7 +103,8 @@ std::map<std::string, long> generator_stats(const fs::path& out) {
     std::istringstream cells(line);
     std::string name;
     long add = 0, mul = 0, div = 0, trig = 0, sqrt = 0;
-    if (cells >> name >> add >> mul >> div >> trig >> sqrt) ops[name] = add + mul + div + trig + sqrt;
+    if (cells >> name >> add >> mul >> div >> trig >> sqrt)
+      ops[name] = add + mul + div + trig + sqrt;
   }
   return ops;
 }
