@@ -222,11 +222,11 @@ TEST(FunctionRegistryTest, TheWrapperBindsEveryFunctionWithItsSignature) {
     }
     program += fmt::format("  return w.nv() == {} ? 0 : 1;\n}}\n", model.nv());
     std::ofstream(dir / "use.cpp") << program;
-    const std::string built =
-        run_in(dir, {"cc", "-std=c99", "-c", code.source_file, "-o", "dyn.o"}) +
-        run_in(dir, {"c++", "-std=c++11", "-Wall", "-Wextra", "-Wshadow", "-Werror",
-                     "-fno-exceptions", "-fno-rtti", "-I.", "use.cpp", "dyn.o", "-lm", "-o",
-                     "use"});
+    // The C file first, then the program linked with it.
+    std::string built = run_in(dir, {"cc", "-std=c99", "-c", code.source_file, "-o", "dyn.o"});
+    built += run_in(dir, {"c++", "-std=c++11", "-Wall", "-Wextra", "-Wshadow", "-Werror",
+                          "-fno-exceptions", "-fno-rtti", "-I.", "use.cpp", "dyn.o", "-lm",
+                          "-o", "use"});
     ASSERT_EQ(built, "") << "the wrapper does not bind the registry (" << dir << ")\n" << program;
     EXPECT_EQ(run_in(dir, {(dir / "use").string()}), "") << "use: nv() differs";
     fs::remove_all(dir);
