@@ -435,6 +435,8 @@ FirmwareSources generate_firmware(const ResolvedModel& model, const FirmwareOpti
   for (const auto& [name, text] : embedded_control_headers())
     add("control/mbgen/control/" + name, text);
   for (const FirmwareFile& f : numeric_fallback_files(model, options)) out.files.push_back(f);
+  for (const auto& [name, text] : embedded_plant_headers())   // the host build's plant
+    add("host/mbgen/plant/" + name, text);
   if (options.target == Target::Blackfin)
     for (const auto& [name, text] : embedded_dsp_files()) add("dsp/" + name, text);
 
