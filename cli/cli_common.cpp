@@ -5,7 +5,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cctype>
+#include <cstdint>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -76,7 +78,8 @@ std::string trim(const std::string& text) {
 
 }  // namespace
 
-Eigen::VectorXd parse_vector(const std::string& option, const std::string& text, int expected) {
+Eigen::VectorXd parse_vector(const std::string& option, const std::string& text, int expected,
+                             const std::string& meaning) {
   std::vector<double> values;
   if (!trim(text).empty()) {
     std::size_t start = 0;
@@ -108,11 +111,57 @@ Eigen::VectorXd parse_vector(const std::string& option, const std::string& text,
     }
   }
   if (static_cast<int>(values.size()) != expected) {
-    throw UsageError(fmt::format("{}: expected {} (one per degree of freedom, in the order of q), "
-                                 "got {}",
-                                 option, count_noun(expected, "value", "values"), values.size()));
+    throw UsageError(fmt::format("{}: expected {} ({}), got {}", option,
+                                 count_noun(expected, "value", "values"), meaning, values.size()));
   }
   return Eigen::Map<const Eigen::VectorXd>(values.data(), expected);
+}
+
+namespace {
+
+// A CLI11 check from a predicate on the parsed number: "" if it holds, else `wanted`.
+CLI::Validator number_check(bool (*holds)(double), const std::string& wanted,
+                            const std::string& name) {
+  return CLI::Validator(
+      [holds, wanted](std::string& text) -> std::string {
+        try {
+          if (holds(parse_vector("", text, 1)(0))) return "";
+        } catch (const UsageError&) {
+        }
+        return "\"" + text + "\" is not " + wanted;
+      },
+      "", name);
+}
+
+}  // namespace
+
+CLI::Validator finite_number() {
+  return number_check([](double) { return true; }, "a finite number", "FINITE");
+}
+
+CLI::Validator positive_number() {
+  return number_check([](double v) { return v > 0.0; }, "a positive finite number", "POSITIVE");
+}
+
+CLI::Validator whole_number() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const bool digits = !text.empty() && text.size() <= 20 &&
+                            std::all_of(text.begin(), text.end(), [](char c) {
+                              return std::isdigit(static_cast<unsigned char>(c)) != 0;
+                            });
+        std::uint64_t value = 0;
+        const char* last = text.data() + text.size();
+        if (digits && std::from_chars(text.data(), last, value).ptr == last) return "";
+        return "\"" + text + "\" is not a whole number from 0 to 2^64 - 1";
+      },
+      "", "WHOLE");
+}
+
+CLI::Validator non_empty_path() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string { return text.empty() ? "an empty path" : ""; }, "",
+      "PATH");
 }
 
 std::string json_number(double value) {

@@ -82,8 +82,18 @@ std::set<std::string>& number_list_options();
 std::vector<std::string> join_negative_values(std::vector<std::string> args);
 
 /// Parses "0.1, -2,3e-4" into a vector of `expected` finite numbers. `option` names the option
-/// in messages. An empty text is the empty vector. Throws UsageError.
-Eigen::VectorXd parse_vector(const std::string& option, const std::string& text, int expected);
+/// in messages, `meaning` says what the values are. An empty text is the empty vector. Throws
+/// UsageError.
+Eigen::VectorXd parse_vector(const std::string& option, const std::string& text, int expected,
+                             const std::string& meaning = "one per degree of freedom, in the "
+                                                          "order of q");
+
+/// Option checks with plain messages (CLI11's own print the range's bounds in 309 digits):
+/// a finite number, a positive finite number, a whole number >= 0, a non-empty path.
+CLI::Validator finite_number();
+CLI::Validator positive_number();
+CLI::Validator whole_number();
+CLI::Validator non_empty_path();
 
 /// A finite double with 17 significant digits ("{:.17g}"), which reads back to the same double.
 /// Throws std::domain_error for inf and nan, which JSON cannot hold.

@@ -54,6 +54,7 @@ void add_export_command(CLI::App& root, Commands& commands) {
       ->required()
       ->check(CLI::IsMember({"mjcf", "urdf"}));
   app->add_option("-o,--output", s->output, "Write to this file (default: standard output)")
+      ->check(non_empty_path())
       ->type_name("FILE");
   app->add_flag("--floating-base", s->options.floating_base,
                 "Let the base float (a free joint) instead of fixing it to the world");

@@ -21,6 +21,7 @@ struct FirmwareSettings {
   std::string path, output_dir, scalar = "float", target = "portable";
   ScenarioOptions scenario;
   CLI::App* app = nullptr;
+  bool quiet = false;
 };
 
 // The regenerate line of the banners, from the parsed options (in a fixed order), so that
@@ -67,7 +68,7 @@ int run_firmware(FirmwareSettings settings) {
     throw UsageError(e.what());
   }
   for (const std::string& path : firmware::write_firmware(sources, settings.output_dir))
-    std::cout << path << '\n';
+    if (!settings.quiet) std::cout << path << '\n';
   return kExitOk;
 }
 
@@ -82,7 +83,9 @@ void add_firmware_command(CLI::App& root, Commands& commands) {
   app->add_option("-o,--output", settings->output_dir,
                   "Folder to write (default: firmware/<model name>); other files in it are "
                   "left alone")
+      ->check(non_empty_path())
       ->type_name("DIR");
+  app->add_flag("-q,--quiet", settings->quiet, "Do not list the files written");
   app->add_option("--scalar", settings->scalar, "Scalar type of the model and the controller")
       ->check(CLI::IsMember({"float", "double"}))
       ->capture_default_str();

@@ -100,6 +100,7 @@ void add_generate_command(CLI::App& root, Commands& commands) {
   add_model_file_argument(*app, settings->file);
   app->add_option("-o,--output", settings->output_dir,
                   "Folder for the sources (default: generated/<model name>)")
+      ->check(non_empty_path())
       ->type_name("DIR");
   app->add_option("--target", settings->target,
                   "portable: plain arithmetic; blackfin: vector and matrix work through the "

@@ -5,10 +5,9 @@
 
 #include "mbgen/generator/compiled_model.hpp"
 #include "mbgen/simulation/simulation.hpp"
+#include "mbgen/support/output_files.hpp"
 
 #include <fmt/format.h>
-
-#include <unistd.h>
 
 #include <cctype>
 #include <cstdio>
@@ -29,6 +28,7 @@ struct SimulateOptions {
   std::string csv, plot;
   bool json = false;
   std::string model = "numeric", target = "portable";
+  CLI::Option* target_option = nullptr;
 };
 
 sim::Disturbance parse_disturbance(const std::string& text, const ResolvedModel& model) {
@@ -59,6 +59,30 @@ sim::Disturbance parse_disturbance(const std::string& text, const ResolvedModel&
   return d;
 }
 
+// The CSV and the plot all or nothing: both are staged, gnuplot draws from the staged CSV (or
+// from a scratch copy when only the plot is asked for), and only then are they put in place.
+void write_outputs(const SimulateOptions& o, const sim::SimulationResult& result,
+                   const std::string& title) {
+  if (o.csv.empty() && o.plot.empty()) return;
+  const std::string csv = sim::csv_text(result);
+  OutputTransaction scratch;   // never committed: gone when it goes out of scope
+  OutputTransaction output;
+  if (o.plot.empty()) {
+    output.stage_text(o.csv, csv);
+    output.commit();
+    return;
+  }
+  const std::string plot_input = o.csv.empty() ? scratch.stage_text(o.plot + ".csv", csv)
+                                               : output.stage_text(o.csv, csv);
+  const std::string png = output.stage_path(o.plot);
+  try {
+    sim::render_plot(result, plot_input, png, title);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(output.with_target_names(e.what()));
+  }
+  output.commit();
+}
+
 template <typename ControllerModel>
 sim::SimulationResult run_scenario(const ResolvedModel& model, const ControllerModel& controller,
                                    const sim::Scenario& scenario) {
@@ -72,6 +96,8 @@ sim::SimulationResult run_scenario(const ResolvedModel& model, const ControllerM
 int run_simulate(const SimulateOptions& o) {
   const ResolvedModel model = load_model(o.path);
   const ScenarioOptions& so = o.scenario;
+  if (o.target_option->count() > 0 && o.model != "generated")
+    throw UsageError("--target applies to --model generated only");
   sim::Scenario s;
   apply_controller_options(so, model, s);
   if (!(o.duration > 0.0)) throw UsageError("--duration must be positive");
@@ -102,27 +128,8 @@ int run_simulate(const SimulateOptions& o) {
   }
   const sim::Metrics metrics = sim::compute_metrics(result, s);
 
-  // Files first (each written to a temporary name and renamed), then the summary.
-  const std::string csv = sim::csv_text(result);
-  if (!o.csv.empty()) sim::write_file_atomically(o.csv, csv);
-  if (!o.plot.empty()) {
-    std::string csv_path = o.csv;
-    std::string temporary;
-    if (csv_path.empty()) {
-      temporary = o.plot + ".tmp" + std::to_string(static_cast<long>(::getpid())) + ".csv";
-      sim::write_file_atomically(temporary, csv);
-      csv_path = temporary;
-    }
-    const std::string title = fmt::format("{}: {}, estimator {}, {} trajectory", model.name,
-                                          so.controller, so.estimator, so.trajectory);
-    try {
-      sim::render_plot(result, csv_path, o.plot, title);
-    } catch (...) {
-      if (!temporary.empty()) std::remove(temporary.c_str());
-      throw;
-    }
-    if (!temporary.empty()) std::remove(temporary.c_str());
-  }
+  write_outputs(o, result, fmt::format("{}: {}, estimator {}, {} trajectory", model.name,
+                                        so.controller, so.estimator, so.trajectory));
   const std::string name = model.name.empty() ? file_label(o.path) : model.name;
   if (o.json) {
     std::cout << sim::json_summary(metrics, s, result, name);
@@ -154,11 +161,15 @@ void add_simulate_command(CLI::App& root, Commands& commands) {
   app->add_option("--noise", o->noise, "Variance (rad^2) of the Gaussian noise on the measured "
                                        "angles")
       ->capture_default_str();
-  app->add_option("--seed", o->seed, "Seed of the noise")->capture_default_str();
+  app->add_option("--seed", o->seed, "Seed of the noise")
+      ->check(whole_number())
+      ->capture_default_str();
   app->add_option("--csv", o->csv, "Write every controller sample to this CSV file")
+      ->check(non_empty_path())
       ->type_name("FILE");
   app->add_option("--plot", o->plot, "Draw desired against actual, the errors and the "
                                      "disturbances into this PNG (needs gnuplot)")
+      ->check(non_empty_path())
       ->type_name("FILE");
   app->add_flag("--json", o->json, "Print the metrics as JSON instead of a table");
   add_gain_options(*app, o->scenario);
@@ -166,7 +177,8 @@ void add_simulate_command(CLI::App& root, Commands& commands) {
                                        "generated (generated code, compiled and loaded)")
       ->check(CLI::IsMember({"numeric", "generated"}))
       ->capture_default_str();
-  app->add_option("--target", o->target, "The generated code's target with --model generated")
+  o->target_option =
+      app->add_option("--target", o->target, "The generated code's target with --model generated")
       ->check(CLI::IsMember({"portable", "blackfin"}))
       ->capture_default_str();
   app->footer("The plant is the numeric runtime integrated by RK4. Defaults: software joint "

@@ -50,13 +50,15 @@ void add_strategy_options(CLI::App& app, ScenarioOptions& o, const ScenarioDefau
     number_list_options().insert(name);
   app.add_option("--amplitude", o.amplitude, "Amplitude (rad): the step's size, the sine's "
                                              "and the gait's amplitude")
+      ->check(finite_number())
       ->capture_default_str();
   app.add_option("--frequency", o.frequency, "Frequency of sine and gait (Hz)")
-      ->check(CLI::PositiveNumber)
+      ->check(positive_number())
       ->capture_default_str();
   o.phase_option = app.add_option(
       "--phase", o.phase, "Phase (rad): between neighbouring joints of the sine (default pi/4), "
-                          "between a leg's hip and knee in the gait (default pi/2)");
+                          "between a leg's hip and knee in the gait (default pi/2)")
+      ->check(finite_number());
 }
 
 void add_control_dt_option(CLI::App& app, ScenarioOptions& o, const ScenarioDefaults& d) {
@@ -85,11 +87,25 @@ void add_gain_options(CLI::App& app, ScenarioOptions& o) {
       ->type_name("R");
 }
 
+namespace {
+
+// A gain or covariance the chosen controller or estimator does not use would be silently
+// ignored: refuse it instead.
+void refuse_options_that_do_not_apply(const ScenarioOptions& o, const sim::Scenario& s) {
+  if (!o.ki.empty() && s.controller != sim::Controller::Pid)
+    throw UsageError("--ki applies to --controller pid only");
+  if ((!o.ekf_q.empty() || !o.ekf_r.empty()) && s.estimator != sim::Estimator::Ekf)
+    throw UsageError("--ekf-q and --ekf-r apply to --estimator ekf only");
+}
+
+}  // namespace
+
 void apply_controller_options(const ScenarioOptions& o, const ResolvedModel& model,
                               sim::Scenario& s) {
   const int n = model.nv();
   s.controller = parse_strategy("--controller", o.controller);
   s.estimator = parse_estimator("--estimator", o.estimator);
+  refuse_options_that_do_not_apply(o, s);
   if (!(o.bandwidth > 0.0)) throw UsageError("--bandwidth must be positive");
   if (!(o.damping > 0.0)) throw UsageError("--damping must be positive");
   s.bandwidth = o.bandwidth;
@@ -101,7 +117,8 @@ void apply_controller_options(const ScenarioOptions& o, const ResolvedModel& mod
   s.joint_limits = !o.no_limits;
   s.effort_limits = !o.no_effort_limits;
   if (!o.ekf_q.empty()) {
-    const Eigen::VectorXd v = parse_vector("--ekf-q", o.ekf_q, 2);
+    const Eigen::VectorXd v =
+        parse_vector("--ekf-q", o.ekf_q, 2, "the angle's and the velocity's variance");
     if ((v.array() < 0.0).any()) throw UsageError("--ekf-q: variances must be >= 0");
     Eigen::VectorXd d(2 * n);
     d << Eigen::VectorXd::Constant(n, v(0)), Eigen::VectorXd::Constant(n, v(1));
@@ -109,7 +126,7 @@ void apply_controller_options(const ScenarioOptions& o, const ResolvedModel& mod
     s.ekf_P0 = s.ekf_Q;
   }
   if (!o.ekf_r.empty()) {
-    const double r = parse_vector("--ekf-r", o.ekf_r, 1)(0);
+    const double r = parse_vector("--ekf-r", o.ekf_r, 1, "the sensor's variance")(0);
     if (!(r > 0.0)) throw UsageError("--ekf-r: the variance must be positive");
     s.ekf_R = r * Eigen::MatrixXd::Identity(n, n);
   }

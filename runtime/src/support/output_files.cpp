@@ -45,6 +45,10 @@ void OutputTransaction::make_parent_folders(const std::string& target) {
     missing.push_back(p);
     if (p == p.parent_path()) break;
   }
+  const fs::path existing = missing.empty() ? parent : missing.back().parent_path();
+  std::error_code ignored;
+  if (!existing.empty() && !fs::is_directory(existing, ignored))
+    throw cannot_write(target, existing.string() + " is not a folder");
   for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
     std::error_code error;
     if (!fs::create_directory(*it, error) && error)
@@ -70,7 +74,7 @@ std::string OutputTransaction::stage_path(const std::string& target) {
   return s.temporary;
 }
 
-void OutputTransaction::stage_text(const std::string& target, const std::string& text) {
+std::string OutputTransaction::stage_text(const std::string& target, const std::string& text) {
   const std::string temporary = stage_path(target);
   std::ofstream file(temporary, std::ios::binary | std::ios::trunc);
   const std::string reason = file ? "" : std::strerror(errno);
@@ -82,6 +86,7 @@ void OutputTransaction::stage_text(const std::string& target, const std::string&
     rollback();
     throw cannot_write(target, reason);
   }
+  return temporary;
 }
 
 void OutputTransaction::commit() {
@@ -116,6 +121,16 @@ std::vector<std::string> OutputTransaction::targets() const {
   std::vector<std::string> out;
   for (const Staged& s : staged_) out.push_back(s.target);
   return out;
+}
+
+std::string OutputTransaction::with_target_names(std::string text) const {
+  for (const Staged& s : staged_) {
+    for (std::size_t at = text.find(s.temporary); at != std::string::npos;
+         at = text.find(s.temporary, at + s.target.size())) {
+      text.replace(at, s.temporary.size(), s.target);
+    }
+  }
+  return text;
 }
 
 void OutputTransaction::rollback() noexcept {

@@ -20,9 +20,10 @@ class OutputTransaction {
   /// Rolls back whatever was not committed.
   ~OutputTransaction();
 
-  /// Stages `text` as the new content of `target` (folders created as needed). Throws
-  /// std::runtime_error naming the target; the transaction is then rolled back.
-  void stage_text(const std::string& target, const std::string& text);
+  /// Stages `text` as the new content of `target` (folders created as needed) and returns
+  /// where it is staged (for a program that reads it before the commit, such as gnuplot).
+  /// Throws std::runtime_error naming the target; the transaction is then rolled back.
+  std::string stage_text(const std::string& target, const std::string& text);
   /// The path where a program should write `target`'s new content (for files another program
   /// makes, such as gnuplot's PNG): staged like stage_text once it exists at commit.
   std::string stage_path(const std::string& target);
@@ -31,6 +32,9 @@ class OutputTransaction {
   void commit();
   /// The targets, in staging order.
   std::vector<std::string> targets() const;
+  /// `text` with every staged name replaced by its target's: messages of other programs
+  /// (gnuplot's) name what the user asked for, never a temporary.
+  std::string with_target_names(std::string text) const;
 
  private:
   struct Staged {
