@@ -92,9 +92,9 @@ namespace {
 // A gain or covariance the chosen controller or estimator does not use would be silently
 // ignored: refuse it instead.
 void refuse_options_that_do_not_apply(const ScenarioOptions& o, const sim::Scenario& s) {
-  if (!o.ki.empty() && s.controller != sim::Controller::Pid)
+  if (!o.ki.empty() && s.controller != control::kPid)
     throw UsageError("--ki applies to --controller pid only");
-  if ((!o.ekf_q.empty() || !o.ekf_r.empty()) && s.estimator != sim::Estimator::Ekf)
+  if ((!o.ekf_q.empty() || !o.ekf_r.empty()) && s.estimator != control::kEkfEstimator)
     throw UsageError("--ekf-q and --ekf-r apply to --estimator ekf only");
 }
 

@@ -2,6 +2,7 @@
 // refused with a message naming the file and where in it, exit code 2, in bounded time and
 // memory, and nothing of it reaches emitted code or is left half written.
 #include "mbgen/dynamics/numeric_model.hpp"
+#include "mbgen/generator/emit.hpp"
 #include "mbgen/topology/model_io.hpp"
 #include "support/model_contract.hpp"
 #include "support/process.hpp"
@@ -13,6 +14,8 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <regex>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -247,6 +250,131 @@ TEST(AllOrNothing, FirmwareLeavesTheFolderAsItWas) {
   TempDir dir("firmware");
   expect_all_or_nothing({MBGEN_EXE, "firmware", kPendulum, "-o", (dir / "out").string()},
                         dir / "out");
+}
+
+TEST(AllOrNothing, SimulateKeepsNoCsvWhenThePlotFails) {
+  TempDir dir("simulate");
+  write_text(dir / "afile", "not a folder");
+  write_text(dir / "old.csv", "the previous run");
+  const RunResult r = run_program({MBGEN_EXE, "simulate", kPendulum, "--controller", "pd",
+                                   "--duration", "0.01", "--csv", (dir / "old.csv").string(),
+                                   "--plot", (dir / "afile" / "a.png").string()});
+  EXPECT_NE(r.code, 0) << describe(r);
+  EXPECT_NE(r.err.find((dir / "afile" / "a.png").string()), std::string::npos) << describe(r);
+  EXPECT_EQ(r.err.find(".mbgen-"), std::string::npos) << "names a temporary: " << describe(r);
+  EXPECT_EQ(mbgen::testing::read_text(dir / "old.csv"), "the previous run");
+  EXPECT_EQ(snapshot(dir.path()).size(), 2u) << "a temporary was left behind";
+}
+
+// ---- Injection: text from an input never reaches emitted code unescaped. -------------------
+
+// A name and ids that would close a C comment, start a trigraph, open a CMake bracket comment
+// or Markdown markup, in a folder whose name holds "*/", a line break and a CMake command.
+constexpr const char* kEvilName = "x*/int mbgen_injected_name;/*??/<b>`";
+constexpr const char* kEvilId = "m*/int mbgen_injected_id;//\\";
+
+fs::path write_evil_topology(const fs::path& dir) {
+  json doc = json::parse(mbgen::testing::read_text(kPendulum));
+  doc["name"] = kEvilName;
+  const std::string base = doc["base"]["module"];
+  for (json& m : doc["modules"]) {
+    if (m["id"] == base) m["id"] = kEvilId;
+    if (m.contains("parent") && m["parent"] == base) m["parent"] = kEvilId;
+  }
+  doc["base"]["module"] = kEvilId;
+  const fs::path folder = dir / "evil*\nfile(WRITE ${CMAKE_SOURCE_DIR}/../PWNED x)\n#";
+  fs::create_directories(folder);
+  write_text(folder / "t.json", doc.dump(2));
+  return folder / "t.json";
+}
+
+/// `source` with its comments removed (by the compiler itself) and its string literals blanked:
+/// what is left is code, where no input text may appear.
+std::string code_of(const fs::path& source) {
+  const bool cpp = source.extension() == ".hpp" || source.extension() == ".cpp";
+  const RunResult r = run_program({"cc", "-fpreprocessed", "-E", "-P", "-x", cpp ? "c++" : "c",
+                                   source.string()});
+  EXPECT_EQ(r.code, 0) << describe(r);
+  return std::regex_replace(r.out, std::regex(R"("(\\.|[^"\\\n])*")"), "\"\"");
+}
+
+TEST(Injection, NamesIdsAndPathsReachNoEmittedFileUnescaped) {
+  TempDir dir("inject");
+  const fs::path topology = write_evil_topology(dir.path());
+  const fs::path out = dir / "fw";
+  const RunResult r = run_program({MBGEN_EXE, "firmware", topology.string(), "-o", out.string(),
+                                   "--quiet"});
+  ASSERT_EQ(r.code, 0) << describe(r);
+  int files = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(out)) {
+    if (!entry.is_regular_file()) continue;
+    const fs::path& file = entry.path();
+    const std::string ext = file.extension().string();
+    const std::string text = mbgen::testing::read_text(file);
+    if (ext == ".c" || ext == ".h" || ext == ".hpp" || ext == ".cpp") {
+      const std::string code = code_of(file);
+      // The ';' cannot survive c_identifier: a match is the input's text itself, as code.
+      for (const char* raw : {"injected_name;", "injected_id;"})
+        EXPECT_EQ(code.find(raw), std::string::npos) << raw << " is code in " << file;
+    }
+    if (ext == ".md") {   // code spans show their text literally; prose must not
+      const std::string prose = std::regex_replace(text, std::regex("(`+)[^`]*?\\1"), "");
+      EXPECT_EQ(prose.find("<b>"), std::string::npos) << "markup from the name in " << file;
+    }
+    // The folder's line break must not start a line of its own anywhere (a CMake command).
+    EXPECT_EQ(text.find("\nfile(WRITE"), std::string::npos) << file;
+    ++files;
+  }
+  EXPECT_GE(files, 10);
+}
+
+TEST(Injection, TheEmittedCCompilesPedanticWithNoNewSymbol) {
+  TempDir dir("inject-c");
+  const fs::path topology = write_evil_topology(dir.path());
+  const fs::path out = dir / "gen";
+  const RunResult g = run_program({MBGEN_EXE, "generate", topology.string(), "-o", out.string(),
+                                   "--quiet"});
+  ASSERT_EQ(g.code, 0) << describe(g);
+  for (const auto& entry : fs::directory_iterator(out)) {
+    if (entry.path().extension() != ".c") continue;
+    const fs::path object = dir / "model.o";
+    const RunResult cc = run_program({"cc", "-std=c99", "-Wall", "-Wextra", "-Werror",
+                                      "-pedantic", "-c", entry.path().string(), "-o",
+                                      object.string()});
+    ASSERT_EQ(cc.code, 0) << describe(cc);
+    // Every symbol the object defines is one of the model's functions, named by its prefix.
+    const RunResult nm = run_program({"nm", "--defined-only", "-j", object.string()});
+    ASSERT_EQ(nm.code, 0) << describe(nm);
+    const std::string prefix = mbgen::generator::c_identifier(kEvilName) + "_";
+    std::istringstream symbols(nm.out);
+    for (std::string symbol; std::getline(symbols, symbol);)
+      EXPECT_EQ(symbol.rfind(prefix, 0), 0u) << "a symbol not of the model: " << symbol;
+  }
+}
+
+TEST(Injection, ConfiguringTheFirmwareFolderRunsNothingFromTheInput) {
+  TempDir dir("inject-cmake");
+  const fs::path topology = write_evil_topology(dir.path());
+  const fs::path out = dir / "fw";
+  ASSERT_EQ(run_program({MBGEN_EXE, "firmware", topology.string(), "-o", out.string(),
+                         "--quiet"}).code, 0);
+  const RunResult configure = run_program({"cmake", "-S", out.string(), "-B",
+                                           (dir / "build").string()});
+  EXPECT_EQ(configure.code, 0) << describe(configure);
+  EXPECT_FALSE(fs::exists(dir / "PWNED"));
+  EXPECT_FALSE(fs::exists(out / ".." / "PWNED"));
+}
+
+TEST(Injection, IdentifiersOfDifferentNamesDiffer) {
+  using mbgen::generator::c_identifier;
+  EXPECT_EQ(c_identifier("snake5"), "snake5");
+  EXPECT_NE(c_identifier("a-b"), c_identifier("a.b"));
+  EXPECT_NE(c_identifier("\xc3\xa9"), c_identifier("\xc3\xa8"));   // two all-unicode names
+  for (const char* name : {"\xc3\xa9", "_X", "5x", "a--b", "__"}) {
+    const std::string id = c_identifier(name);
+    EXPECT_FALSE(id.empty() || id[0] == '_' || (id[0] >= '0' && id[0] <= '9')) << id;
+    EXPECT_EQ(id.find("__"), std::string::npos) << id;
+  }
 }
 
 // ---- What the fuzzers found stays found. -------------------------------------------------------

@@ -5,6 +5,7 @@
 #include "mbgen/generator/function_registry.hpp"
 #include "mbgen/generator/symbolic_dynamics.hpp"
 #include "mbgen/generator/templates.hpp"
+#include "mbgen/support/escape.hpp"
 #include "mbgen/topology/model_io.hpp"
 
 #include <fmt/format.h>
@@ -28,11 +29,23 @@ const char* generator_version() { return MBGEN_VERSION; }
 
 std::string c_identifier(const std::string& name) {
   std::string id;
+  bool changed = false;
   for (char c : name) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9');
-    id.push_back(ok ? c : '_');
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_';
+    changed = changed || !ok;
+    // No "__" (reserved in C++) and no leading '_' (reserved before a capital).
+    if (!ok || c == '_') {
+      if (!id.empty() && id.back() != '_') id.push_back('_');
+    } else {
+      id.push_back(c);
+    }
   }
-  if (id.empty() || (id[0] >= '0' && id[0] <= '9')) id = "m_" + id;
+  changed = changed || id.size() != name.size();
+  // Names that differ only in what was replaced ("a-b", "a.b", two all-unicode names) keep
+  // distinct identifiers: a few hex digits of the original name's hash.
+  if (changed) id += (id.empty() || id.back() == '_' ? "" : "_") + sha256_hex(name).substr(0, 8);
+  if (id[0] >= '0' && id[0] <= '9') id = "m_" + id;
   return id;
 }
 
@@ -626,7 +639,8 @@ std::string Generator::banner(const GeneratedCode& code) const {
       "   Regenerate: {}\n"
       "   Target {}, scalar {}, {} degrees of freedom{}.\n"
       "   Operations per function:\n{}",
-      generator_version(), model_.name, code.model_hash, options_.command_line,
+      generator_version(), escape::c_comment(model_.name), code.model_hash,
+      escape::c_comment(options_.command_line),
       target_name(options_.target), scalar_name(options_.scalar), n_,
       options_.symbolic_parameters ? ", inertial parameters as inputs" : "",
       join_reports(code.functions));

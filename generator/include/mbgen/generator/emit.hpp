@@ -59,7 +59,9 @@ struct GeneratedCode {
 /// and options give byte-identical files.
 GeneratedCode generate(const ResolvedModel& model, const GenerateOptions& options);
 
-/// A C identifier from a model name: letters, digits and underscores, not starting with a digit.
+/// A C identifier from a model name: letters, digits and single underscores, not starting with a
+/// digit or an underscore. A name that had to change gets 8 hex digits of its SHA-256 appended,
+/// so that two names never share an identifier ("a-b" and "a.b", two all-unicode names).
 std::string c_identifier(const std::string& name);
 
 /// The generator's version string.
