@@ -4,9 +4,11 @@
 #include "scenario_options.hpp"
 
 #include "mbgen/firmware/firmware.hpp"
+#include "mbgen/simulation/feasibility.hpp"
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -20,6 +22,7 @@ namespace fs = std::filesystem;
 struct FirmwareSettings {
   std::string path, output_dir, scalar = "float", target = "portable";
   ScenarioOptions scenario;
+  double noise = 0.0;
   CLI::App* app = nullptr;
 };
 
@@ -31,7 +34,8 @@ std::string canonical_command(const FirmwareSettings& s) {
   if (s.target != "portable") command += " --target " + s.target;
   for (const char* name : {"--controller", "--estimator", "--trajectory", "--amplitude",
                            "--frequency", "--phase", "--control-dt", "--bandwidth", "--damping",
-                           "--kp", "--kd", "--ki", "--ekf-q", "--ekf-r"}) {
+                           "--kp", "--kd", "--ki", "--noise", "--ekf-preset", "--ekf-bandwidth",
+                           "--ekf-q", "--ekf-r"}) {
     const CLI::Option* option = s.app->get_option(name);
     if (option->count() > 0) command += fmt::format(" {} {}", name, option->as<std::string>());
   }
@@ -56,6 +60,9 @@ int run_firmware(FirmwareSettings settings) {
     throw UsageError("--control-dt must be positive");
   s.control_dt = so.control_dt;
   s.dt = so.control_dt;   // the plant's step is the host build's option
+  if (!(settings.noise >= 0.0) || !std::isfinite(settings.noise))
+    throw UsageError("--noise is a variance: it must be >= 0");
+  s.noise_variance = settings.noise;
   s.trajectory = make_trajectory(so, model);
   options.command_line = canonical_command(settings);
 
@@ -68,6 +75,7 @@ int run_firmware(FirmwareSettings settings) {
   }
   for (const std::string& path : firmware::write_firmware(sources, settings.output_dir))
     std::cout << path << '\n';
+  std::cerr << sim::feasibility_warning(sim::check_feasibility(model, s), model);
   return kExitOk;
 }
 
@@ -98,10 +106,14 @@ void add_firmware_command(CLI::App& root, Commands& commands) {
   defaults.control_dt_shows_default = true;
   add_strategy_options(*app, settings->scenario, defaults);
   add_control_dt_option(*app, settings->scenario, defaults);
+  app->add_option("--noise", settings->noise,
+                  "Variance (rad^2) of the hinge sensors' noise: the EKF's R (sensor preset) and "
+                  "the host build's default --noise")
+      ->capture_default_str();
   add_gain_options(*app, settings->scenario);
   app->footer("The controller options are those of `mbgen simulate` (other defaults: "
               "computed-torque, ekf, 1 ms); the host build <prefix>_host takes the plant's "
-              "(--duration, --dt, --noise, --seed, --disturbance, --csv). Each file is written "
+              "(--duration, --dt, --noise, --seed, --disturbance, --csv; its --noise defaults to this one). Each file is written "
               "to a temporary name and renamed into place. See docs/firmware.md.");
   commands.push_back({app, [settings] { return run_firmware(*settings); }});
 }

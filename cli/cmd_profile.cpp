@@ -23,7 +23,8 @@ struct ProfileCommandOptions {
   double cortex_m4_mhz = 168.0, blackfin_mhz = 600.0;
   bool no_emulator = false, emulator = false;
   std::string controller = "computed-torque", estimator = "ekf";
-  double control_dt = 1e-3, bandwidth = 20.0, damping = 1.0;
+  double control_dt = 1e-3, bandwidth = 20.0, damping = 1.0, noise = 0.0;
+  std::string ekf_preset = "sensor";
   std::uint64_t seed = 1;
 };
 
@@ -50,6 +51,9 @@ int run_profile_command(const ProfileCommandOptions& o) {
   p.control_dt = o.control_dt;
   p.bandwidth = o.bandwidth;
   p.damping = o.damping;
+  if (!(o.noise >= 0.0)) throw UsageError("--noise is a variance: it must be >= 0");
+  p.noise_variance = o.noise;
+  p.ekf_preset = *sim::parse_ekf_preset(o.ekf_preset);
   p.seed = o.seed;
   profile::Profile profile;
   try {
@@ -59,6 +63,7 @@ int run_profile_command(const ProfileCommandOptions& o) {
   } catch (const profile::EmulatorUnavailable& e) {
     throw UsageError(fmt::format("--emulator: {}", e.what()));
   }
+  std::cerr << profile.feasibility_warning;
   std::cout << (o.json ? profile::profile_json(profile) : profile::profile_text(profile));
   return kExitOk;
 }
@@ -104,6 +109,11 @@ void add_profile_command(CLI::App& root, Commands& commands) {
   app->add_option("--bandwidth", o->bandwidth, "Default gains' bandwidth (rad/s)")
       ->capture_default_str();
   app->add_option("--damping", o->damping, "Default gains' damping")->capture_default_str();
+  app->add_option("--noise", o->noise, "The hinge sensors' noise variance (rad^2): the EKF's R")
+      ->capture_default_str();
+  app->add_option("--ekf-preset", o->ekf_preset, "The EKF's covariances: sensor or original")
+      ->check(CLI::IsMember({"sensor", "original"}))
+      ->capture_default_str();
   app->add_option("--seed", o->seed, "Seed of the profiled state")->capture_default_str();
   app->footer("Blackfin cycles: the Blackfin target's operation counts times the emulated "
               "float cost table; Cortex-M4F cycles: QEMU instruction counts when "

@@ -101,6 +101,7 @@ int run_simulate(const SimulateOptions& o) {
     result = run_scenario(model, numeric, s);
   }
   const sim::Metrics metrics = sim::compute_metrics(result, s);
+  std::cerr << sim::feasibility_warning(result.feasibility, model);
 
   // Files first (each written to a temporary name and renamed), then the summary.
   const std::string csv = sim::csv_text(result);

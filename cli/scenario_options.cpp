@@ -3,11 +3,9 @@
 
 #include <fmt/format.h>
 
-namespace mbgen::cli {
+#include <cmath>
 
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}  // namespace
+namespace mbgen::cli {
 
 Eigen::VectorXd parse_numbers(const std::string& option, const std::string& text) {
   int count = 1;
@@ -52,9 +50,10 @@ void add_strategy_options(CLI::App& app, ScenarioOptions& o, const ScenarioDefau
   app.add_option("--amplitude", o.amplitude, "Amplitude (rad): the step's size, the sine's "
                                              "and the gait's amplitude")
       ->capture_default_str();
-  app.add_option("--frequency", o.frequency, "Frequency of sine and gait (Hz)")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  o.frequency_option =
+      app.add_option("--frequency", o.frequency, "Frequency of sine and gait (Hz); default 0.25 "
+                                                 "for the sine, 1 for the gait")
+          ->check(CLI::PositiveNumber);
   o.phase_option = app.add_option(
       "--phase", o.phase, "Phase (rad): between neighbouring joints of the sine (default pi/4), "
                           "between a leg's hip and knee in the gait (default pi/2)");
@@ -79,10 +78,21 @@ void add_gain_options(CLI::App& app, ScenarioOptions& o) {
                                                      "is held at a limit or saturates");
   app.add_flag("--no-limits", o.no_limits, "No software joint limits");
   app.add_flag("--no-effort-limits", o.no_effort_limits, "No actuator effort limits");
-  app.add_option("--ekf-q", o.ekf_q, "The EKF's process noise (and P0): angle,velocity "
-                                     "variances (default 0.1,0.0001)")
+  app.add_option("--ekf-preset", o.ekf_preset,
+                 "The EKF's covariances: sensor (R = the sensors' noise variance, Q from the "
+                 "filter's bandwidth) or original (the original experiments' Q = 0.1,0.0001, "
+                 "R = 1)")
+      ->check(CLI::IsMember({"sensor", "original"}))
+      ->capture_default_str();
+  app.add_option("--ekf-bandwidth", o.ekf_bandwidth,
+                 "The EKF's bandwidth (rad/s) from which the sensor preset's Q comes; default "
+                 "0.75 x --bandwidth")
+      ->type_name("W");
+  app.add_option("--ekf-q", o.ekf_q, "The EKF's process noise (and P0) instead of the preset's: "
+                                     "angle,velocity variances per sample")
       ->type_name("QA,QV");
-  app.add_option("--ekf-r", o.ekf_r, "The EKF's measurement noise variance (default 1)")
+  app.add_option("--ekf-r", o.ekf_r, "The EKF's measurement noise variance instead of the "
+                                     "preset's")
       ->type_name("R");
 }
 
@@ -105,6 +115,10 @@ void apply_controller_options(const ScenarioOptions& o, const ResolvedModel& mod
   s.anti_windup = !o.no_anti_windup;
   s.joint_limits = !o.no_limits;
   s.effort_limits = !o.no_effort_limits;
+  s.ekf_preset = *sim::parse_ekf_preset(o.ekf_preset);
+  if (!(o.ekf_bandwidth >= 0.0) || !std::isfinite(o.ekf_bandwidth))
+    throw UsageError("--ekf-bandwidth must be positive");
+  s.ekf_bandwidth = o.ekf_bandwidth;
   if (!o.ekf_q.empty()) {
     const Eigen::VectorXd v = parse_vector("--ekf-q", o.ekf_q, 2);
     if ((v.array() < 0.0).any()) throw UsageError("--ekf-q: variances must be >= 0");
@@ -124,13 +138,12 @@ std::shared_ptr<sim::Trajectory> make_trajectory(const ScenarioOptions& o,
                                                  const ResolvedModel& model) {
   const int n = model.dof();
   if (o.trajectory == "step") return sim::step_trajectory(n, o.amplitude);
-  if (o.trajectory == "sine") {
-    const double phase = o.phase_option->count() > 0 ? o.phase : kPi / 4;
-    return sim::sine_trajectory(n, o.amplitude, o.frequency, phase);
-  }
-  const double phase = o.phase_option->count() > 0 ? o.phase : kPi / 2;
+  const sim::TrajectoryDefaults d = sim::trajectory_defaults(o.trajectory);
+  const double frequency = o.frequency_option->count() > 0 ? o.frequency : d.frequency;
+  const double phase = o.phase_option->count() > 0 ? o.phase : d.phase;
+  if (o.trajectory == "sine") return sim::sine_trajectory(n, o.amplitude, frequency, phase);
   try {
-    return sim::gait_trajectory(model, o.amplitude, o.frequency, phase);
+    return sim::gait_trajectory(model, o.amplitude, frequency, phase);
   } catch (const sim::ScenarioError& e) {
     throw UsageError(e.what());
   }

@@ -14,13 +14,15 @@ namespace mbgen::cli {
 struct ScenarioOptions {
   std::string controller, estimator = "none", trajectory = "step";
   double amplitude = 0.3, frequency = 1.0, phase = 0.0;
+  CLI::Option* frequency_option = nullptr;   // unset: sim::trajectory_defaults
   CLI::Option* phase_option = nullptr;
   double control_dt = 1e-3;
   CLI::Option* control_dt_option = nullptr;
   double bandwidth = 20.0, damping = 1.0;
   std::string kp, kd, ki;
   bool no_anti_windup = false, no_limits = false, no_effort_limits = false;
-  std::string ekf_q, ekf_r;
+  std::string ekf_q, ekf_r, ekf_preset = "sensor";
+  double ekf_bandwidth = 0.0;
 };
 
 /// How the two commands differ: simulate requires --controller, has no estimator by default
@@ -37,7 +39,7 @@ void add_strategy_options(CLI::App& app, ScenarioOptions& o, const ScenarioDefau
 /// --control-dt.
 void add_control_dt_option(CLI::App& app, ScenarioOptions& o, const ScenarioDefaults& d);
 /// --bandwidth, --damping, --kp, --kd, --ki, --no-anti-windup, --no-limits, --no-effort-limits,
-/// --ekf-q, --ekf-r.
+/// --ekf-preset, --ekf-bandwidth, --ekf-q, --ekf-r.
 void add_gain_options(CLI::App& app, ScenarioOptions& o);
 
 /// Sets the controller, estimator, gains, limits flags and EKF covariances of `s` from the

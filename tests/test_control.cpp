@@ -2,6 +2,7 @@
 // (with the Eigen-level dynamics API), finite differences and closed-form solutions; the
 // simulator's outputs (CSV determinism, JSON keys); the generated model in the loop.
 #include "mbgen/control/control.hpp"
+#include "mbgen/control/ekf_dense.hpp"
 #include "mbgen/design/control_design.hpp"
 #include "mbgen/dynamics/dynamics.hpp"
 #include "mbgen/generator/compiled_model.hpp"
@@ -241,7 +242,7 @@ Eigen::VectorXd rk4(const NumericModel& model, const Eigen::VectorXd& x, const E
   return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
 }
 
-TEST(EkfTest, PredictionIsRk4AndTransitionMatchesFiniteDifferences) {
+TEST(DenseEkfTest, PredictionIsRk4AndTransitionMatchesFiniteDifferences) {
   for (const char* file : {"pendulum2.json", "snake5.json"}) {
     const ResolvedModel resolved = load_model_file(example(file));
     const NumericModel model(resolved);
@@ -251,7 +252,7 @@ TEST(EkfTest, PredictionIsRk4AndTransitionMatchesFiniteDifferences) {
     const Eigen::VectorXd u = random_vector(rng, n, 0.3);
     std::vector<double> errors;
     for (double h : {1e-3, 1e-4}) {
-      auto ekf = std::make_unique<control::Ekf<double, kCap>>();
+      auto ekf = std::make_unique<control::DenseEkf<double, kCap>>();
       ASSERT_TRUE(ekf->init(n));
       ekf->reset(q.data(), qd.data());
       control::DynamicsTerms<double, kCap> d;
@@ -290,9 +291,9 @@ TEST(EkfTest, PredictionIsRk4AndTransitionMatchesFiniteDifferences) {
   }
 }
 
-TEST(EkfTest, CorrectionIsTheKalmanUpdateInJosephForm) {
+TEST(DenseEkfTest, CorrectionIsTheKalmanUpdateInJosephForm) {
   const int n = 2;
-  auto ekf = std::make_unique<control::Ekf<double, kCap>>();
+  auto ekf = std::make_unique<control::DenseEkf<double, kCap>>();
   ASSERT_TRUE(ekf->init(n));
   std::mt19937 rng(11);
   const Eigen::MatrixXd L = random_matrix(rng, 4, 4);
@@ -322,8 +323,8 @@ TEST(EkfTest, CorrectionIsTheKalmanUpdateInJosephForm) {
   EXPECT_TRUE(P.isApprox(IKH * P0, 1e-10));
 }
 
-TEST(EkfTest, DefaultsAreThoseOfTheOriginalExperiments) {
-  auto ekf = std::make_unique<control::Ekf<double, kCap>>();
+TEST(DenseEkfTest, DefaultsAreThoseOfTheOriginalExperiments) {
+  auto ekf = std::make_unique<control::DenseEkf<double, kCap>>();
   ASSERT_TRUE(ekf->init(3));
   const double z[3] = {0, 0, 0};
   ekf->reset(z, z);

@@ -1,8 +1,10 @@
 // A control step and a filter step never touch the heap: this binary counts the heap
 // allocations inside a window around the calls (support/counting_allocator.hpp) and fails on any.
 #include "mbgen/control/control.hpp"
+#include "mbgen/control/ekf_dense.hpp"
 #include "mbgen/topology/model_io.hpp"
 #include "mbgen/dynamics/numeric_model.hpp"
+#include "mbgen/simulation/controller_setup.hpp"
 #include "support/counting_allocator.hpp"
 
 #include <gtest/gtest.h>
@@ -54,21 +56,28 @@ TEST(ControlAllocationTest, ControlAndFilterStepsDoNotAllocate) {
         EXPECT_TRUE(std::isfinite(tau[0]));
       }
     }
-    // The filter's steps on their own.
+    // The filters' steps on their own: the one of control/ekf.hpp with the topology's
+    // components, and the dense one of the first version.
+    auto filter_allocations = [&](auto& ekf) {
+      control::DynamicsTerms<double, 16> d;
+      d.M.resize(n, n);
+      d.C.resize(n, n);
+      d.N.resize(n, 1);
+      std::vector<double> q(n, 0.1), qd(n, 0.0), u(n, 0.01);
+      ekf.reset(q.data(), qd.data());
+      model.dynamics_terms(q.data(), qd.data(), d.M.data(), d.C.data(), d.N.data());
+      return allocations_during([&] {
+        ekf.predict(model, u.data(), d, 1e-3);
+        ekf.correct(q.data());
+      });
+    };
     auto ekf = std::make_unique<control::Ekf<double, 16>>();
     ASSERT_TRUE(ekf->init(n));
-    control::DynamicsTerms<double, 16> d;
-    d.M.resize(n, n);
-    d.C.resize(n, n);
-    d.N.resize(n, 1);
-    std::vector<double> q(n, 0.1), qd(n, 0.0), u(n, 0.01);
-    ekf->reset(q.data(), qd.data());
-    model.dynamics_terms(q.data(), qd.data(), d.M.data(), d.C.data(), d.N.data());
-    const long during = allocations_during([&] {
-      ekf->predict(model, u.data(), d, 1e-3);
-      ekf->correct(q.data());
-    });
-    EXPECT_EQ(during, 0) << file;
+    ASSERT_TRUE(ekf->set_coupling(sim::topology_coupling(resolved).data()));
+    EXPECT_EQ(filter_allocations(*ekf), 0) << file;
+    auto dense = std::make_unique<control::DenseEkf<double, 16>>();
+    ASSERT_TRUE(dense->init(n));
+    EXPECT_EQ(filter_allocations(*dense), 0) << file;
   }
 }
 

@@ -2,6 +2,7 @@
 // covariance propagation and correction (which use them) against the textbook formulas written
 // densely with Eigen, on the quadruped, whose front and rear halves do not couple.
 #include "mbgen/control/control.hpp"
+#include "mbgen/control/ekf_dense.hpp"
 #include "mbgen/topology/model_io.hpp"
 #include "mbgen/dynamics/numeric_model.hpp"
 
@@ -102,7 +103,7 @@ TEST(EkfStructureTest, QuadrupedCovarianceUpdatesEqualTheDenseFormulas) {
   const Eigen::MatrixXd Q = random_covariance(rng, m);
   const Eigen::MatrixXd R = random_covariance(rng, n);
 
-  auto ekf = std::make_unique<control::Ekf<double, kDofCap>>();
+  auto ekf = std::make_unique<control::DenseEkf<double, kDofCap>>();
   ASSERT_TRUE(ekf->init(n));
   ekf->set_initial_covariance(RowMajor(P0).data());
   ekf->set_process_noise(RowMajor(Q).data());

@@ -50,9 +50,18 @@ struct Scenario {
   std::vector<std::string> controller, plant;
 };
 
+// The main job's scenario and the snake's default sine, with the original sensor noise: the
+// firmware's EKF is built for it (--noise), and its host run uses it by default.
 const Scenario kQuadrupedGait = {
-    kQuadruped, {"--controller", "computed-torque", "--estimator", "ekf", "--trajectory", "gait"},
-    {"--duration", "2"}};
+    kQuadruped,
+    {"--controller", "computed-torque", "--estimator", "ekf", "--trajectory", "gait", "--noise",
+     "3e-4"},
+    {"--duration", "4"}};
+const Scenario kSnakeSine = {
+    kSnake,
+    {"--controller", "computed-torque", "--estimator", "ekf", "--trajectory", "sine", "--noise",
+     "3e-4"},
+    {"--duration", "4"}};
 // Gains and amplitude that keep the snake off its joint limits: hitting a limit is a
 // discontinuity that turns rounding differences into different trajectories.
 const Scenario kSnakePid = {
@@ -194,17 +203,44 @@ std::string firmware_warnings(const std::string& log) {
   return found;
 }
 
-void expect_matches(const std::string& key, const Scenario& s, const std::string& scalar,
-                    const std::string& target, Tolerance tol, double at_least) {
+// The host run against `mbgen simulate`; returns the host run.
+Csv expect_matches(const std::string& key, const Scenario& s, const std::string& scalar,
+                   const std::string& target, Tolerance tol, double at_least) {
   const Built& b = built(key, s, scalar, target);
-  ASSERT_EQ(b.emit.code, 0) << describe(b.emit);
-  ASSERT_FALSE(b.host.empty()) << b.build_log;
+  EXPECT_EQ(b.emit.code, 0) << describe(b.emit);
+  EXPECT_FALSE(b.host.empty()) << b.build_log;
+  if (b.host.empty()) return {};
   EXPECT_EQ(firmware_warnings(b.build_log), "");
   const Csv host = run_host(b, s, key);
   const Csv simulated = run_simulate(s, key);
   const double worst = compare(host, simulated, tol);
   // A float build that matched double to the last digit would not be running in float.
   EXPECT_GE(worst, at_least);
+  return host;
+}
+
+// What docs/control.md asks of the default scenarios, on a run's CSV: the worst joint's RMS
+// tracking error at most 0.02 rad, its velocity estimate's RMS error at most 0.2 rad/s, no
+// sample after the first 0.1 s with a torque at the effort limit.
+void expect_tracks(const Csv& csv, const std::string& topology, const std::string& label) {
+  const mbgen::ResolvedModel model = mbgen::load_model_file(topology);
+  const int n = model.dof();
+  ASSERT_EQ(csv.header.size(), static_cast<std::size_t>(1 + 7 * n)) << label;
+  for (int j = 0; j < n; ++j) {
+    const double effort = *model.joints[static_cast<std::size_t>(j)].effort;
+    double e = 0, v = 0;
+    int saturated = 0;
+    for (const std::vector<double>& row : csv.rows) {
+      const double* block = row.data() + 1 + 7 * j;   // q_des, q, qd, y, q_est, qd_est, tau
+      e += std::pow(block[0] - block[1], 2);
+      v += std::pow(block[5] - block[2], 2);
+      if (row[0] > 0.1 && std::abs(block[6]) >= effort) ++saturated;
+    }
+    const double rows = static_cast<double>(csv.rows.size());
+    EXPECT_LE(std::sqrt(e / rows), 0.02) << label << " joint " << j;
+    EXPECT_LE(std::sqrt(v / rows), 0.2) << label << " joint " << j;
+    EXPECT_EQ(saturated, 0) << label << " joint " << j;
+  }
 }
 
 // Float: the controller computes in float (unit roundoff 6e-8) while the plant and
@@ -218,8 +254,16 @@ TEST(FirmwareHost, QuadrupedGaitDoubleMatchesSimulate) {
   expect_matches("quadruped-double", kQuadrupedGait, "double", "portable", kDouble, 0.0);
 }
 
-TEST(FirmwareHost, QuadrupedGaitFloatMatchesSimulateToFloatPrecision) {
-  expect_matches("quadruped-float", kQuadrupedGait, "float", "portable", kFloat, 1e-9);
+TEST(FirmwareHost, QuadrupedGaitFloatMatchesSimulateToFloatPrecisionAndTracks) {
+  const Csv host = expect_matches("quadruped-float", kQuadrupedGait, "float", "portable", kFloat,
+                                  1e-9);
+  expect_tracks(host, kQuadruped, "quadruped float");
+}
+
+TEST(FirmwareHost, SnakeSineFloatMatchesSimulateToFloatPrecisionAndTracks) {
+  const Csv host = expect_matches("snake-sine-float", kSnakeSine, "float", "portable", kFloat,
+                                  1e-9);
+  expect_tracks(host, kSnake, "snake5 float");
 }
 
 TEST(FirmwareHost, QuadrupedBlackfinFloatMatchesSimulateToFloatPrecision) {
@@ -357,7 +401,8 @@ TEST(FirmwareTrajectory, TableGivesTheTrajectorysValues) {
   }
 }
 
-TEST(FirmwareConfig, DefaultEkfCovariancesAreTheFiltersOwn) {
+// The original preset (--ekf-preset original) is the filter's own initial set.
+TEST(FirmwareConfig, OriginalPresetIsTheFiltersOwnDefaults) {
   const mbgen::ResolvedModel model = mbgen::load_model_file(kSnake);
   const mbgen::NumericModel numeric(model);
   const int n = model.dof();
@@ -365,27 +410,19 @@ TEST(FirmwareConfig, DefaultEkfCovariancesAreTheFiltersOwn) {
   Ekf defaults, set;
   ASSERT_TRUE(defaults.init(n));
   ASSERT_TRUE(set.init(n));
-  Eigen::MatrixXd Q, W, P0, R, V;
-  mbgen::sim::default_ekf_covariances(n, Q, W, P0, R, V);
+  const mbgen::sim::EkfCovariances c =
+      mbgen::sim::ekf_covariances(mbgen::sim::EkfPreset::Original, n, 3e-4, 20.0, 1e-3);
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   RowMajor buffer;
-  buffer = Q;
-  set.set_process_noise(buffer.data());
-  buffer = W;
-  set.set_process_noise_input(buffer.data());
-  buffer = P0;
-  set.set_initial_covariance(buffer.data());
-  buffer = R;
-  set.set_measurement_noise(buffer.data());
-  buffer = V;
-  set.set_measurement_noise_input(buffer.data());
+  buffer = c.Q;
+  ASSERT_TRUE(set.set_process_noise(buffer.data()));
+  buffer = c.P0;
+  ASSERT_TRUE(set.set_initial_covariance(buffer.data()));
+  buffer = c.R;
+  ASSERT_TRUE(set.set_measurement_noise(buffer.data()));
   // Identical filters give identical covariances after a predict and a correct.
   std::vector<double> q(n, 0.1), qd(n, -0.2), tau(n, 0.05), y(n, 0.12);
   mbgen::control::DynamicsTerms<double, 8> terms;
-  terms.M.resize(n, n);
-  terms.C.resize(n, n);
-  terms.N.resize(n, 1);
-  numeric.dynamics_terms(q.data(), qd.data(), terms.M.data(), terms.C.data(), terms.N.data());
   for (Ekf* f : {&defaults, &set}) {
     f->reset(q.data(), qd.data());
     f->predict(numeric, tau.data(), terms, 1e-3);
@@ -394,7 +431,7 @@ TEST(FirmwareConfig, DefaultEkfCovariancesAreTheFiltersOwn) {
   for (int i = 0; i < 2 * n; ++i) {
     EXPECT_EQ(set.state()[i], defaults.state()[i]) << i;
     for (int j = 0; j < 2 * n; ++j)
-      EXPECT_EQ(set.covariance()(i, j), defaults.covariance()(i, j)) << i << "," << j;
+      EXPECT_EQ(set.covariance(i, j), defaults.covariance(i, j)) << i << "," << j;
   }
 }
 

@@ -2,6 +2,7 @@
 // examples/topologies/pendulum2.json (two backbone cubes, +-45 deg software limits, 1.5 N m
 // actuators), and the same scenarios on the snake and the four-legged organism.
 #include "mbgen/topology/model_io.hpp"
+#include "mbgen/simulation/feasibility.hpp"
 #include "mbgen/simulation/simulation.hpp"
 
 #include <gtest/gtest.h>
@@ -216,6 +217,7 @@ void velocity_errors(const sim::SimulationResult& r, int j, double h, double* ek
 
 TEST(StudyTest, Finding7_EkfVelocityBeatsTheDifferenceOfNoisyAngles) {
   sim::Scenario s = scenario(Controller::ComputedTorque, sine(), Estimator::Ekf);
+  s.ekf_preset = sim::EkfPreset::Original;   // the original experiments' covariances
   s.noise_variance = 0.0003;
   s.disturbances = kDisturbances;
   const sim::SimulationResult r = sim::simulate(pendulum(), s);
@@ -281,6 +283,124 @@ TEST(StudyTest, SameScenariosRunOnTheSnakeAndTheQuadruped) {
       EXPECT_LT(ekf, fd) << c.file << " joint " << j;
     }
   }
+}
+
+}  // namespace
+}  // namespace mbgen
+
+namespace mbgen {
+namespace {
+
+// What a user looks at in a run, for the defaults below.
+struct Tracking {
+  double worst_rms_error = 0, worst_velocity_error = 0;
+  int saturated_after_start = 0;   // samples after 0.1 s with some |tau| at its effort limit
+};
+
+Tracking tracking(const sim::SimulationResult& r) {
+  Tracking t;
+  for (int j = 0; j < r.dof(); ++j) {
+    double e = 0, v = 0;
+    for (int k = 0; k < r.samples(); ++k) {
+      e += std::pow(r.q_des(k, j) - r.q(k, j), 2);
+      v += std::pow(r.qd_est(k, j) - r.qd(k, j), 2);
+      if (r.t[k] > 0.1 && std::abs(r.tau(k, j)) >= r.effort(j)) ++t.saturated_after_start;
+    }
+    t.worst_rms_error = std::max(t.worst_rms_error, std::sqrt(e / r.samples()));
+    t.worst_velocity_error = std::max(t.worst_velocity_error, std::sqrt(v / r.samples()));
+  }
+  return t;
+}
+
+std::shared_ptr<sim::Trajectory> default_trajectory(const ResolvedModel& model,
+                                                    const std::string& name) {
+  const sim::TrajectoryDefaults d = sim::trajectory_defaults(name);
+  return name == "gait" ? sim::gait_trajectory(model, d.amplitude, d.frequency, d.phase)
+                        : sim::sine_trajectory(model.dof(), d.amplitude, d.frequency, d.phase);
+}
+
+// The main job's scenario (the quadruped's gait, scripts/run.sh) and the snake's default sine:
+// computed torque with the EKF at its defaults (the sensor preset), the original noise, 4 s.
+TEST(DefaultScenariosTest, OrganismsFollowTheirTrajectoriesWithinTheActuators) {
+  for (const auto& [file, trajectory] : {std::pair<const char*, const char*>{"quadruped.json", "gait"},
+                                         {"snake5.json", "sine"}}) {
+    const ResolvedModel model = load_model_file(example(file));
+    sim::Scenario s = scenario(Controller::ComputedTorque, default_trajectory(model, trajectory),
+                               Estimator::Ekf);
+    s.noise_variance = 3e-4;
+    s.duration = 4.0;
+    const sim::SimulationResult r = sim::simulate(model, s);
+    ASSERT_FALSE(r.diverged) << file;
+    EXPECT_TRUE(r.feasibility.feasible) << file;
+    const Tracking t = tracking(r);
+    EXPECT_LE(t.worst_rms_error, 0.02) << file;
+    EXPECT_LE(t.worst_velocity_error, 0.2) << file;
+    EXPECT_EQ(t.saturated_after_start, 0) << file;
+    // The first estimate is the plant's initial state, not (y, 0).
+    for (int j = 0; j < model.dof(); ++j) {
+      EXPECT_EQ(r.q_est(0, j), r.q(0, j)) << file;
+      EXPECT_EQ(r.qd_est(0, j), r.qd(0, j)) << file;
+    }
+  }
+}
+
+// The double pendulum's 1 Hz sine under computed torque with the EKF at its defaults and the
+// original disturbances: it recovers from each within 0.45 s.
+TEST(DefaultScenariosTest, PendulumRecoversFromTheStudysDisturbancesWithTheDefaultFilter) {
+  sim::Scenario s = scenario(Controller::ComputedTorque, sine(), Estimator::Ekf);
+  s.disturbances = kDisturbances;
+  const sim::SimulationResult r = sim::simulate(pendulum(), s);
+  const sim::Metrics m = sim::compute_metrics(r, s);
+  ASSERT_EQ(m.disturbances.size(), 2u);
+  for (const sim::DisturbanceMetric& d : m.disturbances) {
+    ASSERT_TRUE(d.recovery_time.has_value()) << "joint " << d.disturbance.joint;
+    EXPECT_LT(*d.recovery_time, 0.45) << "joint " << d.disturbance.joint;
+  }
+  EXPECT_EQ(r.q_est(0, 0), r.q(0, 0));
+  EXPECT_EQ(r.qd_est(0, 1), r.qd(0, 1));
+  EXPECT_NE(r.qd(0, 1), 0.0);   // the plant starts moving: (y, 0) would be wrong
+}
+
+// The torque a trajectory needs against a single module's hand-derived inertia: one backbone
+// cube turning about a vertical axis through its rear face (no gravity torque), I = m (a^2 +
+// b^2) / 12 + m d^2 = 0.5 (0.01 + 0.01) / 12 + 0.5 0.05^2, on A sin(w t): I A w^2.
+TEST(FeasibilityTest, RequiredTorqueIsTheInverseDynamicsAlongTheTrajectory) {
+  const ResolvedModel one = load_model_text(
+      R"({"name": "one", "base": {"module": "m0", "position": [0, 0, 0.05]},
+          "modules": [{"id": "m0", "type": "backbone"}]})", "one");
+  const double inertia = 0.5 * 0.02 / 12 + 0.5 * 0.0025, w = 2 * M_PI;
+  const auto sine1 = sim::sine_trajectory(1, 0.3, 1.0, 0.0);
+  const sim::Feasibility f =
+      sim::check_feasibility(one, *sine1, Eigen::VectorXd::Constant(1, 1.5), 1.0, 1e-3);
+  EXPECT_NEAR(f.required_torque(0), inertia * 0.3 * w * w, 1e-12);
+  EXPECT_TRUE(f.feasible);
+  const sim::Feasibility tight =
+      sim::check_feasibility(one, *sine1, Eigen::VectorXd::Constant(1, 0.02), 1.0, 1e-3);
+  EXPECT_FALSE(tight.feasible);
+  EXPECT_NE(sim::feasibility_warning(tight, one).find("joint 0 (m0)"), std::string::npos);
+  EXPECT_EQ(sim::feasibility_horizon(*sine1, 1e-3), 1.0);   // one period
+}
+
+// The examples' default scenarios ask no joint for more than it has; the snake's sine at the
+// former 1 Hz default did (4.1 N m of its first joint's 1.5 N m).
+TEST(FeasibilityTest, TheExamplesDefaultScenariosAreFeasible) {
+  for (const auto& [file, trajectory] : {std::pair<const char*, const char*>{"quadruped.json", "gait"},
+                                         {"snake5.json", "sine"},
+                                         {"pendulum2.json", "sine"}}) {
+    const ResolvedModel model = load_model_file(example(file));
+    const sim::Scenario s = scenario(Controller::ComputedTorque,
+                                     default_trajectory(model, trajectory));
+    const sim::Feasibility f = sim::check_feasibility(model, s);
+    EXPECT_TRUE(f.feasible) << file << ": " << sim::feasibility_warning(f, model);
+    // With room for the feedback: at most 60 % of any joint's effort.
+    EXPECT_LT((f.required_torque.array() / f.effort.array()).maxCoeff(), 0.6) << file;
+  }
+  const ResolvedModel snake = load_model_file(example("snake5.json"));
+  const sim::Scenario fast =
+      scenario(Controller::ComputedTorque, sim::sine_trajectory(5, 0.3, 1.0, M_PI / 4));
+  const sim::Feasibility f = sim::check_feasibility(snake, fast);
+  EXPECT_FALSE(f.feasible);
+  EXPECT_GT(f.required_torque(0), 4.0);
 }
 
 }  // namespace

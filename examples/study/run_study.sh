@@ -6,9 +6,11 @@
 #
 # Runs: a 0.3 rad step; a 0.3 rad, 1 Hz sine with the two disturbances (-0.15 rad on joint 0 at
 # 0.55 s, +0.15 rad on joint 1 at 1.0 s), without and with measurement noise of variance 0.0003;
-# computed torque with the EKF on the noisy sine (the original defaults, then a tuned filter).
-# The mbgen binary is $MBGEN, else build/generator/mbgen, else mbgen on PATH. Needs gnuplot
-# (plots) and python3 (the table).
+# computed torque with the EKF on the sine with disturbances, with both covariance presets
+# (--ekf-preset original: the original experiments' Q and R; sensor, the default: R from the
+# noise variance, Q from the filter's bandwidth), with and without noise.
+# The mbgen binary is $MBGEN, else build/cli/mbgen, else mbgen on PATH. Needs gnuplot (plots)
+# and python3 (the table).
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -17,8 +19,8 @@ out="${1:-out/study}"
 model="$root/examples/topologies/pendulum2.json"
 if [[ -n "${MBGEN:-}" ]]; then
   mbgen="$MBGEN"
-elif [[ -x "$root/build/generator/mbgen" ]]; then
-  mbgen="$root/build/generator/mbgen"
+elif [[ -x "$root/build/cli/mbgen" ]]; then
+  mbgen="$root/build/cli/mbgen"
 else
   mbgen="$(command -v mbgen || true)"
 fi
@@ -30,19 +32,23 @@ command -v python3 > /dev/null || { echo "run_study.sh: python3 is needed for th
 mkdir -p "$out"
 
 disturbances=(--disturbance 0.55:0:-0.15 --disturbance 1.0:1:0.15)
+sine="--trajectory sine --frequency 1"   # the original study's 1 Hz (the tool's default is 0.25)
 runs=()   # name|label|arguments
 
 for c in open-loop pd pd-gravity augmented-pd pid computed-torque local; do
   runs+=("step_$c|step|--controller $c --trajectory step")
 done
 for c in open-loop pd pd-gravity augmented-pd pid computed-torque local; do
-  runs+=("sine_$c|sine + disturbances|--controller $c --trajectory sine ${disturbances[*]}")
+  runs+=("sine_$c|sine + disturbances|--controller $c $sine ${disturbances[*]}")
 done
 for c in open-loop pd pd-gravity augmented-pd pid computed-torque local; do
-  runs+=("noisy_$c|sine + disturbances + noise|--controller $c --trajectory sine ${disturbances[*]} --noise 0.0003")
+  runs+=("noisy_$c|sine + disturbances + noise|--controller $c $sine ${disturbances[*]} --noise 0.0003")
 done
-runs+=("noisy_computed-torque_ekf|sine + disturbances + noise|--controller computed-torque --estimator ekf --trajectory sine ${disturbances[*]} --noise 0.0003")
-runs+=("noisy_computed-torque_ekf_tuned|sine + disturbances + noise, EKF R = 0.0003, Q = (1e-6, 1e-2)|--controller computed-torque --estimator ekf --trajectory sine ${disturbances[*]} --noise 0.0003 --ekf-r 0.0003 --ekf-q 1e-6,1e-2")
+for preset in original sensor; do
+  ekf="--controller computed-torque --estimator ekf --ekf-preset $preset $sine ${disturbances[*]}"
+  runs+=("sine_computed-torque_ekf_$preset|sine + disturbances, EKF preset $preset|$ekf")
+  runs+=("noisy_computed-torque_ekf_$preset|sine + disturbances + noise, EKF preset $preset|$ekf --noise 0.0003")
+done
 
 : > "$out/runs.txt"
 for run in "${runs[@]}"; do

@@ -202,6 +202,27 @@ std::string readme_modules(const std::vector<Module>& modules) {
   return s;
 }
 
+// The estimator's numbers: the plant's initial state (the first estimate), the sensors' noise
+// variance, the filter's components and covariances (docs/control.md).
+std::string ekf_config(const sim::ControllerSetup& c, const sim::Scenario& scenario) {
+  std::string s = "\n// The plant's initial state, the controller's first estimate (rad, rad/s).\n";
+  s += array("Scalar", "kInitialQ", "kDof", entries(c.q0), true, 4);
+  s += array("Scalar", "kInitialQd", "kDof", entries(c.qd0), true, 4);
+  s += fmt::format("// The hinge sensors' noise variance (rad^2): the EKF's R ({} preset) and the "
+                   "host build's\n// default --noise.\nstatic const double kNoiseVariance = {};\n",
+                   sim::to_string(scenario.ekf_preset), number(scenario.noise_variance));
+  s += "// The EKF's components (joints of different ones never couple) and covariances,\n"
+       "// row-major: Q, P0 2n x 2n; R n x n (diagonal).\n";
+  s += "static const int kEkfComponent[kDof] = {";
+  for (std::size_t i = 0; i < c.coupling.size(); ++i)
+    s += (i ? ", " : "") + std::to_string(c.coupling[i]);
+  s += "};\n";
+  s += array("Scalar", "kEkfQ", "4 * kDof * kDof", row_major(c.Q), true, 4);
+  s += array("Scalar", "kEkfP0", "4 * kDof * kDof", row_major(c.P0), true, 4);
+  s += array("Scalar", "kEkfR", "kDof * kDof", row_major(c.R), true, 4);
+  return s;
+}
+
 // mbgen_config.hpp's opening: the banner, what the file holds, the model's types.
 std::string config_preamble(const ResolvedModel& model, const FirmwareOptions& options,
                             const std::string& model_class) {
@@ -279,7 +300,7 @@ struct ModuleEntry {
   return s;
 }
 
-// Limits, gains and the EKF's covariances.
+// Limits and gains.
 std::string config_numbers(const sim::ControllerSetup& c) {
   std::string s =
       "// Software position limits and actuator effort limits (HUGE_VAL: none), rad and N m.\n";
@@ -292,12 +313,6 @@ std::string config_numbers(const sim::ControllerSetup& c) {
   s += array("Scalar", "kKi", "kDof * kDof", row_major(c.Ki), true, 4);
   s += array("Scalar", "kK", "kDof * 2 * kDof", row_major(c.K), true, 4);
   s += array("Scalar", "kUs", "kDof", entries(c.u_s), true, 4);
-  s += "\n// The EKF's covariances, row-major: Q, W, P0 2n x 2n; R, V n x n.\n";
-  s += array("Scalar", "kEkfQ", "4 * kDof * kDof", row_major(c.Q), true, 4);
-  s += array("Scalar", "kEkfW", "4 * kDof * kDof", row_major(c.W), true, 4);
-  s += array("Scalar", "kEkfP0", "4 * kDof * kDof", row_major(c.P0), true, 4);
-  s += array("Scalar", "kEkfR", "kDof * kDof", row_major(c.R), true, 4);
-  s += array("Scalar", "kEkfV", "kDof * kDof", row_major(c.V), true, 4);
   return s;
 }
 
@@ -383,6 +398,7 @@ std::string firmware_config(const ResolvedModel& model, const FirmwareOptions& o
   return config_preamble(model, options, model_class) +
          config_sizes_and_kinds(c, modules.size(), options) +
          config_modules(model, modules, c.n) + config_numbers(c) +
+         ekf_config(c, options.scenario) +
          config_trajectory(table, options.scenario.trajectory->name()) +
          "\n}  // namespace mbgen_config\n\n#endif  // MBGEN_CONFIG_HPP\n";
 }

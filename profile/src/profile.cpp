@@ -3,6 +3,7 @@
 #include "mbgen/design/control_design.hpp"
 #include "mbgen/generator/compiled_model.hpp"
 #include "mbgen/targets/cortex_m4.hpp"
+#include "mbgen/targets/instruction_mix.hpp"
 #include "mbgen/generator/emit.hpp"
 #include "mbgen/firmware/firmware.hpp"
 #include "mbgen/dynamics/numeric_model.hpp"
@@ -100,9 +101,14 @@ double estimated_cycles(const OperationTally& o, const CostTable& t, bool loop_c
 
 const std::vector<std::string>& profiled_function_names() {
   static const std::vector<std::string> names = {
-      "mass_matrix",      "bias",        "coriolis",    "inverse_dynamics_derivatives",
-      "forward_dynamics", "ekf_predict", "ekf_correct", "control_step"};
+      "mass_matrix",       "bias",        "coriolis",    "inverse_dynamics_derivatives",
+      "forward_dynamics",  "ekf_predict", "ekf_correct", "control_step",
+      "ekf_predict_dense", "ekf_correct_dense", "control_step_dense"};
   return names;
+}
+
+bool is_loop_code(const std::string& name) {
+  return name.rfind("ekf_", 0) == 0 || name.rfind("control_step", 0) == 0;
 }
 
 namespace {
@@ -118,38 +124,52 @@ double uniform(std::mt19937_64& engine, double lo, double hi) {
   return lo + (hi - lo) * static_cast<double>(engine() >> 11) * 0x1.0p-53;
 }
 
-// The profiled controller: default gains at q_s = 0, a seeded pseudo-random state.
+// The profiled scenario: the controller of the options on the trajectory the examples run (the
+// gait for a legged organism, else the sine wave along the joints, both at their defaults).
+sim::Scenario profile_scenario(const ResolvedModel& model, const ProfileOptions& options,
+                               sim::Estimator estimator) {
+  sim::Scenario s;
+  s.controller = options.controller;
+  s.estimator = estimator;
+  s.control_dt = options.control_dt;
+  s.dt = options.control_dt;
+  s.bandwidth = options.bandwidth;
+  s.damping = options.damping;
+  s.noise_variance = options.noise_variance;
+  s.ekf_preset = options.ekf_preset;
+  const bool legged = !sim::find_legs(model).empty();
+  const sim::TrajectoryDefaults d = sim::trajectory_defaults(legged ? "gait" : "sine");
+  s.trajectory = legged ? sim::gait_trajectory(model, d.amplitude, d.frequency, d.phase)
+                        : sim::sine_trajectory(model.dof(), d.amplitude, d.frequency, d.phase);
+  return s;
+}
+
+// The profiled controller: sim::controller_setup's gains (at the trajectory's operating point),
+// limits aside, and EKF covariances; a seeded pseudo-random state.
 ControlSetup make_setup(const ResolvedModel& model, const NumericModel& numeric,
                         const ProfileOptions& options, sim::Estimator estimator) {
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  auto row_major = [](const Eigen::MatrixXd& m) {
+    const RowMajor r = m;
+    return std::vector<double>(r.data(), r.data() + r.size());
+  };
+  const sim::ControllerSetup c =
+      sim::controller_setup(model, numeric, profile_scenario(model, options, estimator));
   ControlSetup s;
-  const int n = numeric.nv();
-  const std::size_t nn = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
+  const int n = c.n;
   s.n = n;
-  s.strategy = sim::strategy_kind(options.controller);
-  s.estimator = estimator == sim::Estimator::Ekf ? control::kEkfEstimator : control::kNoEstimator;
-  s.h = options.control_dt;
-  const Eigen::VectorXd q_s = Eigen::VectorXd::Zero(n);
-  {
-    auto gains = std::make_unique<control::Gains<double, sim::kMaxDof>>();
-    std::vector<double> work(nn);
-    control::default_gains(numeric, static_cast<control::StrategyKind>(s.strategy), q_s.data(),
-                           options.bandwidth, options.damping, *gains, work.data());
-    s.Kp.assign(gains->Kp.data(), gains->Kp.data() + nn);
-    s.Kd.assign(gains->Kd.data(), gains->Kd.data() + nn);
-    s.Ki.assign(gains->Ki.data(), gains->Ki.data() + nn);
-  }
-  s.K.assign(2 * nn, 0.0);
-  s.u_s.assign(static_cast<std::size_t>(n), 0.0);
-  if (options.controller == sim::Controller::Local) {
-    const LocalDesign design =
-        design_local_stabilization(numeric, q_s, options.bandwidth, options.damping);
-    if (!design.ok())
-      throw std::invalid_argument("local stabilization at q = 0 failed for model " + model.name);
-    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-    const RowMajor K = design.lqr.K;
-    s.K.assign(K.data(), K.data() + 2 * nn);
-    s.u_s.assign(design.u_s.data(), design.u_s.data() + n);
-  }
+  s.strategy = c.strategy;
+  s.estimator = c.estimator;
+  s.h = c.h;
+  s.Kp = row_major(c.Kp);
+  s.Kd = row_major(c.Kd);
+  s.Ki = row_major(c.Ki);
+  s.K = row_major(c.K);
+  s.u_s.assign(c.u_s.data(), c.u_s.data() + n);
+  s.Q = row_major(c.Q);
+  s.P0 = row_major(c.P0);
+  s.R = row_major(c.R);
+  s.coupling = c.coupling;
   // A state inside the joints' ranges, the desired motion near it, measurements that move.
   std::mt19937_64 engine(options.seed);
   std::vector<double> q0(static_cast<std::size_t>(n)), qd0(q0.size());
@@ -172,6 +192,15 @@ ControlSetup make_setup(const ResolvedModel& model, const NumericModel& numeric,
     s.y.push_back(y);
   }
   return s;
+}
+
+// The counted rows by name: the control steps from `step` (the profiled estimator), the
+// filters' halves from `ekf` (always with the EKF, so every row is there).
+std::map<std::string, OperationTally> control_tallies(const ControlCounts& step,
+                                                      const ControlCounts& ekf) {
+  return {{"ekf_predict", ekf.ekf.predict},         {"ekf_correct", ekf.ekf.correct},
+          {"control_step", step.ekf.control_step},   {"ekf_predict_dense", ekf.dense.predict},
+          {"ekf_correct_dense", ekf.dense.correct}, {"control_step_dense", step.dense.control_step}};
 }
 
 // ---- Host timing. ----------------------------------------------------------------------------
@@ -237,6 +266,49 @@ struct HostTimes {
   std::map<std::string, double> ns;
 };
 
+// Times one filter's prediction and correction and the control step with it on `model`, as
+// ekf_predict<suffix>, ekf_correct<suffix>, control_step<suffix>.
+template <typename Filter, typename Model>
+void time_filter(const Model& m, const ControlSetup& s, const ControlSetup& ekf_setup,
+                 const ProfileOptions& o, const std::string& suffix, HostTimes& out) {
+  using ControlType = control::Control<Model, sim::kMaxDof, double, Filter>;
+  const std::size_t last = s.y.size() - 1;
+  std::vector<double> tau(static_cast<std::size_t>(s.n));
+  auto warm = [&](const ControlSetup& setup) {
+    auto c = std::make_unique<ControlType>();
+    setup_control<sim::kMaxDof>(*c, m, setup);
+    for (std::size_t k = 0; k < last; ++k)
+      c->step(setup.q_d[k].data(), setup.qd_d[k].data(), setup.qdd_d[k].data(),
+              setup.y[k].data(), tau.data());
+    return c;
+  };
+  {
+    // Predict and correct alternate, as in the loop, each timed on its own (so the covariance
+    // stays bounded however many calls a batch makes).
+    auto c = warm(ekf_setup);
+    const double h = ekf_setup.h;
+    const std::vector<double>& y = ekf_setup.y[last];
+    const auto times = median_pair_ns([&](double& predict_ns, double& correct_ns) {
+      const auto t0 = Clock::now();
+      c->ekf().predict(m, c->tau(), c->terms(), h);
+      const auto t1 = Clock::now();
+      c->ekf().correct(y.data());
+      const auto t2 = Clock::now();
+      predict_ns = elapsed_ns(t0, t1);
+      correct_ns = elapsed_ns(t1, t2);
+      g_sink = c->ekf().q()[0];
+    }, o.repeat, o.batch_seconds);
+    out.ns["ekf_predict" + suffix] = times.first;
+    out.ns["ekf_correct" + suffix] = times.second;
+  }
+  auto c = warm(s);
+  out.ns["control_step" + suffix] = median_ns([&] {
+    c->step(s.q_d[last].data(), s.qd_d[last].data(), s.qdd_d[last].data(), s.y[last].data(),
+            tau.data());
+    g_sink = tau[0];
+  }, o.repeat, o.batch_seconds);
+}
+
 // Times the five generated functions, the EKF's two halves and the control step on `model`.
 template <typename Model>
 HostTimes time_host(const Model& m, const ControlSetup& s, const ControlSetup& ekf_setup,
@@ -271,53 +343,17 @@ HostTimes time_host(const Model& m, const ControlSetup& s, const ControlSetup& e
     g_sink = a[0];
   }, R, B);
 
-  using ControlType = control::Control<Model, sim::kMaxDof, double>;
-  std::vector<double> tau(static_cast<std::size_t>(n));
-  auto warm = [&](const ControlSetup& setup) {
-    auto c = std::make_unique<ControlType>();
-    setup_control<sim::kMaxDof>(*c, m, setup);
-    for (std::size_t k = 0; k < last; ++k)
-      c->step(setup.q_d[k].data(), setup.qd_d[k].data(), setup.qdd_d[k].data(),
-              setup.y[k].data(), tau.data());
-    return c;
-  };
-  {
-    // Predict and correct alternate, as in the loop, each timed on its own (so the covariance
-    // stays bounded however many calls a batch makes).
-    auto c = warm(ekf_setup);
-    const double h = ekf_setup.h;
-    const std::vector<double>& y = ekf_setup.y[last];
-    const auto times = median_pair_ns([&](double& predict_ns, double& correct_ns) {
-      const auto t0 = Clock::now();
-      c->ekf().predict(m, c->tau(), c->terms(), h);
-      const auto t1 = Clock::now();
-      c->ekf().correct(y.data());
-      const auto t2 = Clock::now();
-      predict_ns = elapsed_ns(t0, t1);
-      correct_ns = elapsed_ns(t1, t2);
-      g_sink = c->ekf().q()[0];
-    }, R, B);
-    out.ns["ekf_predict"] = times.first;
-    out.ns["ekf_correct"] = times.second;
-  }
-  {
-    auto c = warm(s);
-    out.ns["control_step"] = median_ns([&] {
-      c->step(s.q_d[last].data(), s.qd_d[last].data(), s.qdd_d[last].data(), s.y[last].data(),
-              tau.data());
-      g_sink = tau[0];
-    }, R, B);
-  }
+  time_filter<control::Ekf<double, sim::kMaxDof>>(m, s, ekf_setup, o, "", out);
+  time_filter<control::DenseEkf<double, sim::kMaxDof>>(m, s, ekf_setup, o, "_dense", out);
   return out;
 }
 
 // ---- The Cortex-M4F on QEMU. ------------------------------------------------------------------
 
-constexpr double kPi = 3.14159265358979323846;
-
 struct QemuCounts {
   bool ok = false;
-  std::map<std::string, long> instructions;
+  std::map<std::string, long> instructions;      // -icount, per function
+  std::map<std::string, InstructionMix> mix;     // the trace, weighted (instruction_mix.hpp)
   std::string note;   // what was measured, or why not
   std::string reason; // why not, alone (for --emulator's error)
 };
@@ -350,6 +386,28 @@ class WorkDir {
   bool temporary_ = false;
 };
 
+// The instruction counts and weighted mixes of both profile images (the dense filter's rows
+// get the suffix _dense); every profiled function must have both.
+void collect_qemu_counts(const CortexM4Build& build, const std::string& work_dir,
+                         const CortexM4Profile& profile, QemuCounts& out) {
+  const CortexM4Profile dense = profile_image_on_qemu(build.toolchain, build.profile_dense_elf);
+  const CortexM4Mix mix = instruction_mix_on_qemu(build.toolchain, build.profile_elf, work_dir);
+  const CortexM4Mix dense_mix =
+      instruction_mix_on_qemu(build.toolchain, build.profile_dense_elf, work_dir);
+  out.instructions = profile.instructions;
+  out.mix = mix.functions;
+  for (const char* name : {"ekf_predict", "ekf_correct", "control_step"}) {
+    const std::string suffixed = std::string(name) + "_dense";
+    if (dense.instructions.count(name)) out.instructions[suffixed] = dense.instructions.at(name);
+    if (dense_mix.functions.count(name)) out.mix[suffixed] = dense_mix.functions.at(name);
+  }
+  for (const std::string& name : profiled_function_names()) {
+    const auto found = out.instructions.find(name);
+    if (found == out.instructions.end() || found->second <= 0 || !out.mix.count(name))
+      throw std::runtime_error("the QEMU profile has no count for " + name);
+  }
+}
+
 // Emits the portable firmware folder for the profiled controller (gait for a legged organism,
 // else a sine wave along the joints: the trajectories the examples run), cross-builds it for the
 // Cortex-M4F and runs its profile image on QEMU (cortex_m4.hpp, docs/targets.md).
@@ -369,34 +427,19 @@ QemuCounts qemu_counts(const ResolvedModel& model, const ProfileOptions& o) {
     f.scalar = o.scalar;
     f.target = Target::Portable;
     f.command_line = "mbgen profile";
-    sim::Scenario& s = f.scenario;
-    s.controller = o.controller;
-    s.estimator = o.estimator;
-    s.control_dt = o.control_dt;
-    s.dt = o.control_dt;
-    s.bandwidth = o.bandwidth;
-    s.damping = o.damping;
-    const int n = static_cast<int>(model.joints.size());
-    if (!sim::find_legs(model).empty()) {
-      s.trajectory = sim::gait_trajectory(model, 0.3, 1.0, kPi / 2);
-    } else {
-      s.trajectory = sim::sine_trajectory(n, 0.3, 1.0, kPi / 4);
-    }
+    f.scenario = profile_scenario(model, o, o.estimator);
+    const sim::Scenario& s = f.scenario;
     const WorkDir dir(o.work_dir);
     const std::string firmware = (dir.path() / "firmware").string();
     write_firmware(generate_firmware(model, f), firmware);
     const CortexM4Build build = build_cortex_m4(firmware, (dir.path() / "build").string());
     const CortexM4Profile profile = profile_on_qemu(build);
-    for (const std::string& name : profiled_function_names()) {
-      const auto found = profile.instructions.find(name);
-      if (found == profile.instructions.end() || found->second <= 0)
-        throw std::runtime_error("the QEMU profile has no count for " + name);
-    }
-    out.instructions = profile.instructions;
+    collect_qemu_counts(build, dir.path().string(), profile, out);
     out.ok = true;
     out.note = fmt::format(
-        "Cortex-M4F: instructions per call counted on QEMU mps2-an386 ({} trajectory; "
-        "calibration loop of {} instructions measured as {}), taken as cycles",
+        "Cortex-M4F: cycles from the instructions executed on QEMU mps2-an386 ({} trajectory), "
+        "weighted by the Cortex-M4 TRM's cycle counts; instructions counted by -icount "
+        "(calibration loop of {} instructions measured as {})",
         s.trajectory->name(), profile.check_known, profile.check_measured);
   } catch (const std::exception& e) {
     out.reason = std::string("the QEMU profile failed: ") + e.what();
@@ -510,6 +553,17 @@ std::string table_json(const CostTable& t) {
                      num(t.sqrt), num(t.compare), num(t.neg), num(t.memory), num(t.loop));
 }
 
+// What QEMU's trace gave: the instructions it saw, the cycles' range, taken branches, the mix.
+std::string cortex_m4_trace_json(const FunctionProfile& f) {
+  std::string mix;
+  for (const auto& [kind, count] : f.cortex_m4_mix)
+    mix += fmt::format("{}{}: {}", mix.empty() ? "" : ", ", json_string(kind), count);
+  return fmt::format(", \"cortex_m4_cycles_range\": [{}, {}], \"cortex_m4_trace_instructions\": {}, "
+                     "\"cortex_m4_taken_branches\": {}, \"cortex_m4_mix\": {{{}}}",
+                     num(f.cortex_m4_cycles_low), num(f.cortex_m4_cycles_high),
+                     f.cortex_m4_trace_instructions, f.cortex_m4_taken_branches, mix);
+}
+
 std::string goal_json(const GoalVerdict& v) {
   std::string s = fmt::format(
       "{{\"goal_hz\": {}, \"clock_mhz\": {}, \"cycles\": {}, \"rate_hz\": {}, \"fits\": {}, "
@@ -530,6 +584,18 @@ std::string goal_json(const GoalVerdict& v) {
 }
 
 }  // namespace
+
+// The profiled scenario's trajectory against the effort limits, over one period.
+void set_feasibility(const ResolvedModel& model, const ProfileOptions& options, Profile& p) {
+  const sim::Scenario s = profile_scenario(model, options, options.estimator);
+  const sim::Feasibility f = sim::check_feasibility(model, s);
+  p.trajectory = s.trajectory->name();
+  p.required_torque.assign(f.required_torque.data(),
+                           f.required_torque.data() + f.required_torque.size());
+  p.effort.assign(f.effort.data(), f.effort.data() + f.effort.size());
+  p.feasible = f.feasible;
+  p.feasibility_warning = sim::feasibility_warning(f, model);
+}
 
 // ---- The profile. --------------------------------------------------------------------------
 
@@ -556,7 +622,7 @@ Profile profile_header(const ResolvedModel& model, const std::string& topology_l
 // profiled controller runs without it.
 struct CodeCounts {
   FunctionCosts portable, blackfin;
-  ControlCounts portable_control, blackfin_control;
+  std::map<std::string, OperationTally> portable_control, blackfin_control;   // by row name
 };
 
 CodeCounts count_code(const ResolvedModel& model, const ProfileOptions& options,
@@ -569,16 +635,10 @@ CodeCounts count_code(const ResolvedModel& model, const ProfileOptions& options,
   CodeCounts c;
   c.portable = function_costs(generate(model, portable));
   c.blackfin = function_costs(generate(model, blackfin));
-  c.portable_control = count_control_portable(model, c.portable, setup);
-  c.blackfin_control = count_control_blackfin(model, c.blackfin, setup);
-  if (options.estimator != sim::Estimator::Ekf) {
-    const ControlCounts a = count_control_portable(model, c.portable, ekf_setup);
-    const ControlCounts b = count_control_blackfin(model, c.blackfin, ekf_setup);
-    c.portable_control.ekf_predict = a.ekf_predict;
-    c.portable_control.ekf_correct = a.ekf_correct;
-    c.blackfin_control.ekf_predict = b.ekf_predict;
-    c.blackfin_control.ekf_correct = b.ekf_correct;
-  }
+  c.portable_control = control_tallies(count_control_portable(model, c.portable, setup),
+                                       count_control_portable(model, c.portable, ekf_setup));
+  c.blackfin_control = control_tallies(count_control_blackfin(model, c.blackfin, setup),
+                                       count_control_blackfin(model, c.blackfin, ekf_setup));
   return c;
 }
 
@@ -603,12 +663,8 @@ std::pair<HostTimes, HostTimes> host_times(const ResolvedModel& model,
 // The counts of one profiled function, for the portable and the Blackfin target.
 std::pair<OperationTally, OperationTally> function_ops(const std::string& name,
                                                        const CodeCounts& c) {
-  if (name == "ekf_predict")
-    return {c.portable_control.ekf_predict, c.blackfin_control.ekf_predict};
-  if (name == "ekf_correct")
-    return {c.portable_control.ekf_correct, c.blackfin_control.ekf_correct};
-  if (name == "control_step")
-    return {c.portable_control.control_step, c.blackfin_control.control_step};
+  if (c.portable_control.count(name))
+    return {c.portable_control.at(name), c.blackfin_control.at(name)};
   OperationTally portable, blackfin;
   portable.ops = c.portable.at(name);
   blackfin.ops = c.blackfin.at(name);
@@ -624,13 +680,19 @@ FunctionProfile profile_function(const std::string& name, const Profile& p, cons
   std::tie(f.ops, f.blackfin_ops) = function_ops(name, c);
   f.host_generated_ns = host.first.ns.at(name);
   f.host_numeric_ns = host.second.ns.at(name);
-  f.loop_code = name == "ekf_predict" || name == "ekf_correct" || name == "control_step";
+  f.loop_code = is_loop_code(name);
   f.blackfin_cycles = estimated_cycles(f.blackfin_ops, p.blackfin_table, f.loop_code);
   f.cortex_m4_table_cycles = estimated_cycles(f.ops, p.cortex_m4_table, f.loop_code);
   f.cortex_m4_cycles = f.cortex_m4_table_cycles;
   if (qemu.ok) {
+    const InstructionMix& mix = qemu.mix.at(name);
     f.cortex_m4_instructions = qemu.instructions.at(name);
-    f.cortex_m4_cycles = static_cast<double>(f.cortex_m4_instructions);
+    f.cortex_m4_trace_instructions = mix.instructions;
+    f.cortex_m4_cycles = mix.cycles;
+    f.cortex_m4_cycles_low = mix.cycles_low;
+    f.cortex_m4_cycles_high = mix.cycles_high;
+    f.cortex_m4_mix = mix.kinds;
+    f.cortex_m4_taken_branches = mix.taken_branches;
   }
   f.cortex_m4_source = p.cortex_m4_source;
   f.blackfin_hz = options.blackfin_mhz * 1e6 / f.blackfin_cycles;
@@ -689,6 +751,7 @@ Profile run_profile(const ResolvedModel& model, const std::string& topology_labe
   for (const std::string& name : profiled_function_names())
     p.functions.push_back(profile_function(name, p, counts, host, qemu, options));
   add_goals(p, options);
+  set_feasibility(model, options, p);
   return p;
 }
 
@@ -709,6 +772,7 @@ std::string profile_json(const Profile& p) {
     s += fmt::format(", \"cortex_m4_cost_table_cycles\": {}", num(f.cortex_m4_table_cycles));
     if (f.cortex_m4_instructions >= 0)
       s += fmt::format(", \"cortex_m4_instructions\": {}", f.cortex_m4_instructions);
+    if (f.cortex_m4_trace_instructions >= 0) s += cortex_m4_trace_json(f);
     s += "}";
   }
   s += "\n],\n";
@@ -722,6 +786,10 @@ std::string profile_json(const Profile& p) {
                    table_json(p.blackfin_table), table_json(p.cortex_m4_table));
   s += fmt::format("\"cortex_m4_source\": {}, \"emulator_note\": {},\n",
                    json_string(p.cortex_m4_source), json_string(p.emulator_note));
+  std::string required;
+  for (double t : p.required_torque) required += (required.empty() ? "" : ", ") + num(t);
+  s += fmt::format("\"trajectory\": {}, \"required_torque\": [{}], \"feasible\": {},\n",
+                   json_string(p.trajectory), required, p.feasible ? "true" : "false");
   s += "\"goal\": {";
   for (std::size_t i = 0; i < p.goals.size(); ++i)
     s += fmt::format("{}\n  {}: {}", i ? "," : "", json_string(p.goals[i].processor),
@@ -758,6 +826,14 @@ std::string profile_text(const Profile& p) {
   s += "\nOperation counts are the portable target's (host, Cortex-M4F); BF561 cycles use the "
        "Blackfin target's\n(DSP library products, Cholesky solves). Rates are clock / cycles.\n\n";
   for (const GoalVerdict& v : p.goals) s += "Verdict: " + v.text + "\n";
+  s += fmt::format("\nThe profiled {} trajectory is {}feasible: its inverse dynamics needs at most "
+                   "{:.0f} % of a joint's effort limit.\n",
+                   p.trajectory, p.feasible ? "" : "NOT ", [&] {
+                     double worst = 0;
+                     for (std::size_t i = 0; i < p.required_torque.size(); ++i)
+                       worst = std::max(worst, p.required_torque[i] / p.effort[i]);
+                     return worst;
+                   }() * 100.0);
   return s;
 }
 

@@ -2,6 +2,7 @@
 // once as the portable build of the control headers and once with MBGEN_BLACKFIN_DSP, whose
 // matrix work goes through the (host) Blackfin DSP library. EKF_RUN names the function.
 #include "mbgen/control/ekf.hpp"
+#include "mbgen/control/ekf_dense.hpp"
 #include "mbgen/dynamics/numeric_model.hpp"
 
 #include <cmath>
@@ -43,14 +44,15 @@ struct ScalarModel {
 
 }  // namespace
 
-// Runs `steps` predict/correct cycles of the filter at sample time h from rest at q0 with a fixed
-// torque and measurements y_k = q0 + 0.01 sin(k); returns every state estimate and covariance.
-template <typename T>
-std::vector<double> EKF_RUN(const mbgen::NumericModel& numeric, int steps, double h) {
+// Runs `steps` predict/correct cycles of the filter (control::Ekf, or control::DenseEkf if
+// `dense`) at sample time h from rest at q0 with a fixed torque and measurements
+// y_k = q0 + 0.01 sin(k); returns every state estimate and covariance.
+template <typename T, typename Filter>
+std::vector<double> run_filter(const mbgen::NumericModel& numeric, int steps, double h) {
   constexpr int kMaxDof = 4;
   const ScalarModel<T> model{numeric};
   const int n = model.nv();
-  mbgen::control::Ekf<T, kMaxDof> ekf;
+  Filter ekf;
   ekf.init(n);
   std::vector<T> q0(static_cast<std::size_t>(n)), zero(static_cast<std::size_t>(n), T(0)),
       tau(static_cast<std::size_t>(n)), y(static_cast<std::size_t>(n));
@@ -71,10 +73,17 @@ std::vector<double> EKF_RUN(const mbgen::NumericModel& numeric, int steps, doubl
       y[static_cast<std::size_t>(i)] = q0[static_cast<std::size_t>(i)] + static_cast<T>(0.01 * std::sin(k + i));
     ekf.correct(y.data());
     for (int i = 0; i < 2 * n; ++i) trace.push_back(static_cast<double>(ekf.state()[i]));
-    for (int i = 0; i < ekf.covariance().size(); ++i) trace.push_back(static_cast<double>(ekf.covariance()[i]));
+    for (int i = 0; i < 2 * n; ++i)
+      for (int j = 0; j < 2 * n; ++j) trace.push_back(static_cast<double>(ekf.covariance(i, j)));
   }
   return trace;
 }
 
-template std::vector<double> EKF_RUN<double>(const mbgen::NumericModel&, int, double);
-template std::vector<double> EKF_RUN<float>(const mbgen::NumericModel&, int, double);
+template <typename T>
+std::vector<double> EKF_RUN(const mbgen::NumericModel& numeric, int steps, double h, bool dense) {
+  return dense ? run_filter<T, mbgen::control::DenseEkf<T, 4>>(numeric, steps, h)
+               : run_filter<T, mbgen::control::Ekf<T, 4>>(numeric, steps, h);
+}
+
+template std::vector<double> EKF_RUN<double>(const mbgen::NumericModel&, int, double, bool);
+template std::vector<double> EKF_RUN<float>(const mbgen::NumericModel&, int, double, bool);

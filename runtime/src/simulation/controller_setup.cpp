@@ -1,27 +1,72 @@
 // The parts of controller_setup that do not depend on the controller's model type.
 #include "mbgen/simulation/controller_setup.hpp"
 
+#include "mbgen/simulation/plant.hpp"
+
+#include <algorithm>
+#include <cmath>
+
 namespace mbgen::sim {
+
+using Matrix = Eigen::MatrixXd;
 
 namespace detail {
 
-void setup_limits_and_ekf(const Setup& setup, const Scenario& scenario, ControllerSetup& c) {
+namespace {
+
+
+
+// The scenario's matrix, checked for its size, or `fallback`.
+Matrix given_or(const Matrix& given, int size, const char* what, const Matrix& fallback) {
+  if (given.size() == 0) return fallback;
+  std::vector<double> checked(static_cast<std::size_t>(size) * size);
+  copy_covariance(given, size, what, checked.data());
+  return given;
+}
+
+// Joins the components of joints that `m` (over x = [q; qd], 2n x 2n) couples.
+void join_coupled(const Matrix& m, int n, std::vector<int>& component) {
+  auto root = [&](int i) {
+    while (component[static_cast<std::size_t>(i)] != i) i = component[static_cast<std::size_t>(i)];
+    return i;
+  };
+  for (int i = 0; i < 2 * n; ++i)
+    for (int j = 0; j < 2 * n; ++j) {
+      if (m(i, j) == 0.0) continue;
+      const int a = root(i % n), b = root(j % n);
+      if (a != b) component[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+    }
+  for (int i = 0; i < n; ++i) component[static_cast<std::size_t>(i)] = root(i);
+}
+
+}  // namespace
+
+void setup_limits_and_ekf(const ResolvedModel& model, const Setup& setup,
+                          const Scenario& scenario, ControllerSetup& c) {
   const int n = setup.n;
   c.lower = setup.lower;
   c.upper = setup.upper;
   c.effort = setup.effort;
-  default_ekf_covariances(n, c.Q, c.W, c.P0, c.R, c.V);
-  auto given = [](const Eigen::MatrixXd& from, int size, const char* what, Eigen::MatrixXd& to) {
-    if (from.size() == 0) return;
-    std::vector<double> checked(static_cast<std::size_t>(size) * size);
-    copy_covariance(from, size, what, checked.data());
-    to = from;
-  };
-  given(scenario.ekf_Q, 2 * n, "the EKF's Q", c.Q);
-  given(scenario.ekf_W, 2 * n, "the EKF's W", c.W);
-  given(scenario.ekf_P0, 2 * n, "the EKF's P0", c.P0);
-  given(scenario.ekf_R, n, "the EKF's R", c.R);
-  given(scenario.ekf_V, n, "the EKF's V", c.V);
+  const double bandwidth = scenario.ekf_bandwidth > 0.0
+                               ? scenario.ekf_bandwidth
+                               : kEkfBandwidthRatio * scenario.bandwidth;
+  const EkfCovariances d = ekf_covariances(scenario.ekf_preset, n, scenario.noise_variance,
+                                           bandwidth, scenario.control_dt);
+  const Matrix W = given_or(scenario.ekf_W, 2 * n, "the EKF's W", Matrix::Identity(2 * n, 2 * n));
+  const Matrix V = given_or(scenario.ekf_V, n, "the EKF's V", Matrix::Identity(n, n));
+  c.Q = W * given_or(scenario.ekf_Q, 2 * n, "the EKF's Q", d.Q) * W.transpose();
+  c.P0 = given_or(scenario.ekf_P0, 2 * n, "the EKF's P0", d.P0);
+  c.R = V * given_or(scenario.ekf_R, n, "the EKF's R", d.R) * V.transpose();
+  const Matrix off_diagonal = c.R - Matrix(c.R.diagonal().asDiagonal());
+  if (off_diagonal.cwiseAbs().maxCoeff() > 0.0)
+    throw ScenarioError("the EKF needs uncorrelated sensors: V R V^T must be diagonal");
+  if ((c.R.diagonal().array() <= 0.0).any())
+    throw ScenarioError("the EKF's measurement variances must be positive");
+  c.Q = (c.Q + c.Q.transpose()) / 2;   // the filter reads one triangle
+  c.P0 = (c.P0 + c.P0.transpose()) / 2;
+  c.coupling = topology_coupling(model);
+  join_coupled(c.Q, n, c.coupling);
+  join_coupled(c.P0, n, c.coupling);
 }
 
 void override_gains(const Scenario& scenario, ControllerSetup& c) {
@@ -38,16 +83,45 @@ void override_gains(const Scenario& scenario, ControllerSetup& c) {
   override_gain(scenario.Ki, "Ki", c.Ki);
 }
 
+void plant_initial_state(const Setup& setup, const Scenario& scenario, Eigen::VectorXd& q,
+                         Eigen::VectorXd& qd) {
+  scenario.trajectory->initial_state(q, qd);
+  apply_limits(setup.lower, setup.upper, q.data(), qd.data(), setup.n);
+}
+
 }  // namespace detail
-void default_ekf_covariances(int n, Eigen::MatrixXd& Q, Eigen::MatrixXd& W, Eigen::MatrixXd& P0,
-                             Eigen::MatrixXd& R, Eigen::MatrixXd& V) {
-  Eigen::VectorXd q(2 * n);
-  q << Eigen::VectorXd::Constant(n, 0.1), Eigen::VectorXd::Constant(n, 1e-4);
-  Q = q.asDiagonal();
-  W = Eigen::MatrixXd::Identity(2 * n, 2 * n);
-  P0 = Q;
-  R = Eigen::MatrixXd::Identity(n, n);
-  V = Eigen::MatrixXd::Identity(n, n);
+
+EkfCovariances ekf_covariances(EkfPreset preset, int n, double noise_variance, double bandwidth,
+                               double h) {
+  EkfCovariances c;
+  c.Q = Matrix::Zero(2 * n, 2 * n);
+  if (preset == EkfPreset::Original) {
+    c.Q.diagonal() << Eigen::VectorXd::Constant(n, 0.1), Eigen::VectorXd::Constant(n, 1e-4);
+    c.R = Matrix::Identity(n, n);
+  } else {
+    // Random walks of the angle and of the velocity, each of which alone the filter would
+    // follow with the bandwidth w: Q_angle = R (w h)^2, Q_velocity = R (w^2 h)^2.
+    const double r = std::max(noise_variance, kMinSensorVariance);
+    const double wh = bandwidth * h;
+    for (int i = 0; i < n; ++i) {
+      c.Q(i, i) = r * wh * wh;
+      c.Q(n + i, n + i) = r * wh * bandwidth * wh * bandwidth;
+    }
+    c.R = r * Matrix::Identity(n, n);
+  }
+  c.P0 = c.Q;
+  return c;
+}
+
+std::vector<int> topology_coupling(const ResolvedModel& model) {
+  std::vector<int> component;
+  for (const ResolvedJoint& joint : model.joints) {
+    int root = joint.index;
+    while (model.joints[static_cast<std::size_t>(root)].parent >= 0)
+      root = model.joints[static_cast<std::size_t>(root)].parent;
+    component.push_back(root);
+  }
+  return component;
 }
 
 }  // namespace mbgen::sim

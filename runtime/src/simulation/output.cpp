@@ -144,6 +144,8 @@ std::string json_summary(const Metrics& m, const Scenario& s, const SimulationRe
                        dm.recovery_time ? json_double(*dm.recovery_time) : "null");
   }
   out += m.disturbances.empty() ? "],\n" : "\n  ],\n";
+  out += fmt::format("  \"required_torque\": {},\n", json_array(r.feasibility.required_torque));
+  out += fmt::format("  \"feasible\": {},\n", r.feasibility.feasible ? "true" : "false");
   out += fmt::format("  \"control_dt\": {},\n", json_double(s.control_dt));
   out += fmt::format("  \"trajectory\": {},\n",
                      json_string(s.trajectory ? s.trajectory->name() : ""));
@@ -188,13 +190,19 @@ std::string metrics_table(const Metrics& m, const Scenario& s, const SimulationR
       s.noise_variance, r.diverged ? ", DIVERGED" : "");
   std::size_t width = 5;
   for (const std::string& name : r.joint_names) width = std::max(width, name.size());
-  out += fmt::format("  {:>3}  {:<{}}  {:>12}  {:>12}  {:>12}  {:>12}\n", "#", "joint", width,
-                     "rms error", "max error", "steady state", "peak torque");
+  out += fmt::format("  {:>3}  {:<{}}  {:>12}  {:>12}  {:>12}  {:>12}  {:>12}  {:>12}\n", "#",
+                     "joint", width, "rms error", "max error", "steady state", "peak torque",
+                     "required", "effort");
   for (int i = 0; i < m.rms_error.size(); ++i) {
-    out += fmt::format("  {:>3}  {:<{}}  {:>12.4e}  {:>12.4e}  {:>12.4e}  {:>12.4e}\n", i,
-                       r.joint_names[static_cast<std::size_t>(i)], width, m.rms_error(i),
-                       m.max_error(i), m.steady_state_error(i), m.peak_torque(i));
+    out += fmt::format("  {:>3}  {:<{}}  {:>12.4e}  {:>12.4e}  {:>12.4e}  {:>12.4e}  {:>12.4e}  "
+                       "{:>12.4g}\n",
+                       i, r.joint_names[static_cast<std::size_t>(i)], width, m.rms_error(i),
+                       m.max_error(i), m.steady_state_error(i), m.peak_torque(i),
+                       r.feasibility.required_torque(i), r.effort(i));
   }
+  out += fmt::format("\n  the trajectory is {}feasible: the torque it needs by inverse dynamics "
+                     "(\"required\") is {}within the effort limits\n",
+                     r.feasibility.feasible ? "" : "NOT ", r.feasibility.feasible ? "" : "not ");
   if (!m.disturbances.empty()) {
     out += "\n  disturbances:\n";
     for (const DisturbanceMetric& dm : m.disturbances) {

@@ -34,6 +34,16 @@ const char* to_string(Estimator estimator) {
   return estimator == Estimator::Ekf ? "ekf" : "none";
 }
 
+const char* to_string(EkfPreset preset) {
+  return preset == EkfPreset::Original ? "original" : "sensor";
+}
+
+std::optional<EkfPreset> parse_ekf_preset(const std::string& name) {
+  if (name == "sensor") return EkfPreset::Sensor;
+  if (name == "original") return EkfPreset::Original;
+  return std::nullopt;
+}
+
 std::optional<Controller> parse_controller(const std::string& name) {
   for (const Names& n : kControllers)
     if (name == n.name) return n.controller;
@@ -106,6 +116,8 @@ Setup prepare(const ResolvedModel& model, const Scenario& scenario) {
   check_time_steps(scenario, n, s);
   if (!(scenario.noise_variance >= 0.0) || !std::isfinite(scenario.noise_variance))
     throw ScenarioError("the noise variance must be a non-negative number");
+  if (!(scenario.ekf_bandwidth >= 0.0) || !std::isfinite(scenario.ekf_bandwidth))
+    throw ScenarioError("the EKF's bandwidth must be a non-negative number");
   for (const Disturbance& d : scenario.disturbances) {
     if (d.joint < 0 || d.joint >= n)
       throw ScenarioError("disturbance joint " + std::to_string(d.joint) + " is not in 0.." +

@@ -154,6 +154,17 @@ class GaitTrajectory : public Trajectory {
 
 }  // namespace
 
+TrajectoryDefaults trajectory_defaults(const std::string& trajectory) {
+  TrajectoryDefaults d;
+  if (trajectory == "sine") {
+    d.frequency = 0.25;
+    d.phase = kPi / 4;
+  } else if (trajectory == "gait") {
+    d.phase = kPi / 2;
+  }
+  return d;
+}
+
 std::shared_ptr<Trajectory> step_trajectory(int n, double amplitude, double t_step) {
   return std::make_shared<StepTrajectory>(n, amplitude, t_step);
 }

@@ -3,6 +3,8 @@
 # and -DMBGEN_BOARD=cortex-m4. Images:
 #   <prefix>_firmware.elf  the deliverable: the control step at its rate on the (default) HAL
 #   profile.elf            instruction counts of the model and control functions (QEMU -icount)
+#   profile_dense.elf      the same with the dense filter of the first version
+#                          (control/ekf_dense.hpp), for mbgen profile's comparison
 #   replay.elf             only with -DMBGEN_REPLAY_INPUT_DIR=<dir holding replay_input.h>: a
 #                          recorded measurement sequence through mbgen_fw_control_step
 # The two test images print over semihosting; run them with
@@ -23,9 +25,10 @@ string(REGEX REPLACE "_dynamics\\.h$" "" MBGEN_PREFIX ${MBGEN_MODEL_HEADER_NAME}
 
 set(MBGEN_LINKER_SCRIPT ${MBGEN_BOARD_DIR}/mps2_an386.ld)
 
-function(mbgen_m4_image target output_name)
+# mbgen_m4_image(target output_name libraries sources...): libraries is a ;-list, in link order.
+function(mbgen_m4_image target output_name libraries)
   add_executable(${target} ${MBGEN_BOARD_DIR}/startup.c ${ARGN})
-  target_link_libraries(${target} PRIVATE mbgen_firmware m)
+  target_link_libraries(${target} PRIVATE ${libraries} m)
   target_include_directories(${target} PRIVATE ${MBGEN_BOARD_DIR})
   target_link_options(${target} PRIVATE -T${MBGEN_LINKER_SCRIPT}
                       -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${output_name}.map)
@@ -35,16 +38,35 @@ function(mbgen_m4_image target output_name)
                         LINK_DEPENDS ${MBGEN_LINKER_SCRIPT} LINKER_LANGUAGE C)
 endfunction()
 
-mbgen_m4_image(${MBGEN_PREFIX}_firmware ${MBGEN_PREFIX}_firmware
+mbgen_m4_image(${MBGEN_PREFIX}_firmware ${MBGEN_PREFIX}_firmware mbgen_firmware
                ${MBGEN_BOARD_DIR}/firmware_main.c)
 
 set(MBGEN_SEMIHOSTING ${MBGEN_BOARD_DIR}/sh_format.c ${MBGEN_BOARD_DIR}/semihosting.c)
-mbgen_m4_image(mbgen_profile profile ${MBGEN_BOARD_DIR}/profile.c
+mbgen_m4_image(mbgen_profile profile mbgen_firmware ${MBGEN_BOARD_DIR}/profile.c
                ${MBGEN_BOARD_DIR}/cycle_counter.c ${MBGEN_SEMIHOSTING})
 target_compile_definitions(mbgen_profile PRIVATE MBGEN_PREFIX=${MBGEN_PREFIX}
                            MBGEN_MODEL_HEADER="${MBGEN_MODEL_HEADER_NAME}")
 
+# The control step again, built with the dense filter; linked before mbgen_firmware, whose
+# model (and nothing else: every other symbol is already defined) it takes from there.
+add_library(mbgen_firmware_dense STATIC ${MBGEN_FOLDER_DIR}/src/mbgen_firmware.cpp)
+target_compile_definitions(mbgen_firmware_dense PRIVATE MBGEN_FW_DENSE_EKF)
+target_include_directories(mbgen_firmware_dense PRIVATE
+  $<TARGET_PROPERTY:mbgen_firmware,INTERFACE_INCLUDE_DIRECTORIES>)
+target_compile_options(mbgen_firmware_dense PRIVATE
+  $<TARGET_PROPERTY:mbgen_firmware,COMPILE_OPTIONS>)
+target_compile_definitions(mbgen_firmware_dense PRIVATE
+  $<TARGET_PROPERTY:mbgen_firmware,COMPILE_DEFINITIONS>)
+set_target_properties(mbgen_firmware_dense PROPERTIES CXX_STANDARD 11 CXX_STANDARD_REQUIRED ON
+                      CXX_EXTENSIONS OFF)
+mbgen_m4_image(mbgen_profile_dense profile_dense "mbgen_firmware_dense;mbgen_firmware"
+               ${MBGEN_BOARD_DIR}/profile.c ${MBGEN_BOARD_DIR}/cycle_counter.c
+               ${MBGEN_SEMIHOSTING})
+target_compile_definitions(mbgen_profile_dense PRIVATE MBGEN_PREFIX=${MBGEN_PREFIX}
+                           MBGEN_MODEL_HEADER="${MBGEN_MODEL_HEADER_NAME}")
+
 if(MBGEN_REPLAY_INPUT_DIR)
-  mbgen_m4_image(mbgen_replay replay ${MBGEN_BOARD_DIR}/replay.c ${MBGEN_SEMIHOSTING})
+  mbgen_m4_image(mbgen_replay replay mbgen_firmware ${MBGEN_BOARD_DIR}/replay.c
+                 ${MBGEN_SEMIHOSTING})
   target_include_directories(mbgen_replay PRIVATE ${MBGEN_REPLAY_INPUT_DIR})
 endif()

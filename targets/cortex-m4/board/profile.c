@@ -3,7 +3,11 @@
    loop of a known instruction count, rather than assumed: ticks per instruction = 2^N ns x the
    SysTick clock. Output lines: "calibration ...", then "<name> <instructions>" per function,
    then "stack control_step <bytes>" (the stack one control step used, measured by painting),
-   then "done". MBGEN_MODEL_HEADER and MBGEN_PREFIX come from the board's CMakeLists. */
+   then "done". MBGEN_MODEL_HEADER and MBGEN_PREFIX come from the board's CMakeLists.
+   Every measurement is bracketed by calls of mbgen_mix_begin and mbgen_mix_end, which QEMU's
+   execution trace shows: what runs between them is one measured call, whose instructions the
+   host weighs by their cycle counts (docs/targets.md). The first, "overhead", measures nothing
+   and is what each other one's bracket costs. */
 #include <stdint.h>
 
 #include "cycle_counter.h"
@@ -38,11 +42,20 @@ static void report(const char* name, uint64_t ticks) {
   sh_newline();
 }
 
+/* Not inlined, and distinct (the empty asm keeps them from being merged): their entry
+   addresses mark the trace. */
+__attribute__((noinline)) void mbgen_mix_begin(void) { __asm__ volatile("" ::: "memory"); }
+__attribute__((noinline)) void mbgen_mix_end(void) { __asm__ volatile("nop" ::: "memory"); }
+
 #define MEASURE(name, call)                          \
   do {                                               \
-    uint64_t start_ = cycle_counter_now();           \
+    uint64_t start_, end_;                           \
+    mbgen_mix_begin();                               \
+    start_ = cycle_counter_now();                    \
     call;                                            \
-    report(name, cycle_counter_now() - start_);      \
+    end_ = cycle_counter_now();                      \
+    mbgen_mix_end();                                 \
+    report(name, end_ - start_);                     \
   } while (0)
 
 static void calibrate(void) {
@@ -93,6 +106,7 @@ int main(void) {
   }
   MODEL_FN(_forward_dynamics)(q_, qd_, tau_, qdd_);
 
+  MEASURE("overhead", (void)0);
   MEASURE("mass_matrix", MODEL_FN(_mass_matrix)(q_, M_));
   MEASURE("bias", MODEL_FN(_bias)(q_, qd_, b_));
   MEASURE("coriolis", MODEL_FN(_coriolis)(q_, qd_, C_));

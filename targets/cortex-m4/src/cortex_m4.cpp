@@ -494,8 +494,10 @@ CortexM4Build build_cortex_m4(const std::string& firmware_dir, const std::string
   const fs::path images = fs::path(build.build_dir) / "targets" / "cortex-m4";
   build.firmware_elf = (images / (build.prefix + "_firmware.elf")).string();
   build.profile_elf = (images / "profile.elf").string();
+  build.profile_dense_elf = (images / "profile_dense.elf").string();
   if (!options.replay_input_dir.empty()) build.replay_elf = (images / "replay.elf").string();
-  for (const std::string& elf : {build.firmware_elf, build.profile_elf, build.replay_elf}) {
+  for (const std::string& elf :
+       {build.firmware_elf, build.profile_elf, build.profile_dense_elf, build.replay_elf}) {
     if (!elf.empty() && !fs::exists(elf)) throw std::runtime_error("the build made no " + elf);
   }
 
@@ -558,7 +560,12 @@ QemuRun run_checked_on_qemu(const ArmToolchain& toolchain, const std::string& el
 }  // namespace
 
 CortexM4Profile profile_on_qemu(const CortexM4Build& build, int timeout_seconds) {
-  const QemuRun run = run_checked_on_qemu(build.toolchain, build.profile_elf, timeout_seconds);
+  return profile_image_on_qemu(build.toolchain, build.profile_elf, timeout_seconds);
+}
+
+CortexM4Profile profile_image_on_qemu(const ArmToolchain& toolchain, const std::string& elf,
+                                      int timeout_seconds) {
+  const QemuRun run = run_checked_on_qemu(toolchain, elf, timeout_seconds);
   CortexM4Profile profile;
   std::istringstream lines(run.output);
   std::string line;

@@ -157,7 +157,8 @@ extern "C" void mbgen_hal_set_joint_torque(int module, mbgen_scalar torque) {
 namespace {
 
 struct Options {
-  double duration = 2.0, dt = 1e-3, noise_variance = 0.0;
+  double duration = 2.0, dt = 1e-3;
+  double noise_variance = mbgen_config::kNoiseVariance;   // the sensors the EKF is built for
   std::uint64_t seed = 1;
   std::vector<Disturbance> disturbances;
   std::string csv_path;

@@ -9,13 +9,23 @@
 
 #include <math.h>
 
+#if defined(MBGEN_FW_DENSE_EKF)
+#include "mbgen/control/ekf_dense.hpp"
+#endif
+
 namespace {
 
 namespace config = mbgen_config;
 using config::kDof;
 using config::kModules;
 typedef config::Scalar Scalar;
-typedef mbgen::control::Control<config::Model, kDof, Scalar> ControlType;
+#if defined(MBGEN_FW_DENSE_EKF)
+// The dense filter of the first version, for `mbgen profile`'s comparison (docs/profile.md).
+typedef mbgen::control::DenseEkf<Scalar, kDof> Filter;
+#else
+typedef mbgen::control::Ekf<Scalar, kDof> Filter;
+#endif
+typedef mbgen::control::Control<config::Model, kDof, Scalar, Filter> ControlType;
 
 inline float math_sin(float x) { return sinf(x); }
 inline double math_sin(double x) { return sin(x); }
@@ -38,6 +48,21 @@ int g_missed[kModules];               // samples in a row without a setpoint
 Scalar g_command[kModules];           // the torque last commanded
 
 bool valid_module(int module) { return module >= 0 && module < kModules; }
+
+// The covariances of mbgen_config.hpp on the filter. The host checked them
+// (sim::controller_setup): the filter refuses none of them.
+bool configure_filter(mbgen::control::Ekf<Scalar, kDof>& ekf) {
+  return ekf.set_coupling(config::kEkfComponent) && ekf.set_process_noise(config::kEkfQ) &&
+         ekf.set_initial_covariance(config::kEkfP0) && ekf.set_measurement_noise(config::kEkfR);
+}
+#if defined(MBGEN_FW_DENSE_EKF)
+bool configure_filter(Filter& ekf) {
+  ekf.set_process_noise(config::kEkfQ);
+  ekf.set_initial_covariance(config::kEkfP0);
+  ekf.set_measurement_noise(config::kEkfR);
+  return true;
+}
+#endif
 
 // q_d, qd_d, qdd_d at t = k h from the table: per joint
 // q = (t >= t_step ? step : 0) + a sin(w t + phase). Time and angle in double, so that a float
@@ -116,13 +141,9 @@ int mbgen_fw_init(void) {
   g.Ki.assign(config::kKi);
   g.K.assign(config::kK);
   g.u_s.assign(config::kUs);
-  if (config::kEstimator == mbgen::control::kEkfEstimator) {
-    g_control.ekf().set_process_noise(config::kEkfQ);
-    g_control.ekf().set_process_noise_input(config::kEkfW);
-    g_control.ekf().set_initial_covariance(config::kEkfP0);
-    g_control.ekf().set_measurement_noise(config::kEkfR);
-    g_control.ekf().set_measurement_noise_input(config::kEkfV);
-  }
+  g_control.set_initial_state(config::kInitialQ, config::kInitialQd);
+  if (config::kEstimator == mbgen::control::kEkfEstimator && !configure_filter(g_control.ekf()))
+    return -1;
   g_ready = true;
   reset_state();
   return 0;

@@ -20,6 +20,7 @@
 #include "mbgen/simulation/simulation.hpp"
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -44,7 +45,9 @@ CostTable cortex_m4_cost_table(Scalar scalar);
 /// plus the loop allowance per arithmetic operation if `loop_code`.
 double estimated_cycles(const OperationTally& ops, const CostTable& table, bool loop_code);
 
-/// The eight profiled functions, in report order.
+/// The profiled functions, in report order: the five generated ones, the EKF's prediction and
+/// correction and the control step, then the same three with the dense filter of the first
+/// version (control/ekf_dense.hpp), for comparison.
 const std::vector<std::string>& profiled_function_names();
 
 enum class EmulatorUse { Auto, Off, Required };
@@ -60,6 +63,8 @@ struct ProfileOptions {
   sim::Estimator estimator = sim::Estimator::Ekf;
   double control_dt = 1e-3;          // s, the EKF's prediction step
   double bandwidth = 20.0, damping = 1.0;   // default gains (control/strategies.hpp)
+  double noise_variance = 0.0;       // the sensors' (rad^2): the EKF's R, sensor preset
+  sim::EkfPreset ekf_preset = sim::EkfPreset::Sensor;
   std::uint64_t seed = 1;            // the profiled state
   std::string compile_cache_dir;     // CompiledModel's cache (empty: its default)
   std::string work_dir;              // the QEMU build's folder (empty: a temporary one)
@@ -74,6 +79,12 @@ struct FunctionProfile {
   double blackfin_cycles = 0, cortex_m4_cycles = 0;
   std::string cortex_m4_source;    // "qemu" or "cost-table"
   long cortex_m4_instructions = -1;   // QEMU's count, when cortex_m4_source == "qemu"
+  // From QEMU's trace (cortex_m4_source == "qemu"): the instructions it saw, their cycles by
+  // the Cortex-M4 TRM (cortex_m4_cycles, with the range of the manual's figures), the mix.
+  long cortex_m4_trace_instructions = -1;
+  double cortex_m4_cycles_low = 0, cortex_m4_cycles_high = 0;
+  std::map<std::string, long> cortex_m4_mix;
+  long cortex_m4_taken_branches = 0;
   double cortex_m4_table_cycles = 0;  // the cost table's estimate, for comparison
   double blackfin_hz = 0, cortex_m4_hz = 0;   // clock / cycles
 };
@@ -109,6 +120,12 @@ struct Profile {
   std::string emulator_note;       // why the cost table was used, or the QEMU run's facts
   std::vector<FunctionProfile> functions;   // profiled_function_names() order
   std::vector<GoalVerdict> goals;           // cortex_m4, blackfin
+  // The profiled trajectory (the gait, else the sine) against the effort limits
+  // (simulation/feasibility.hpp): per joint, and the warning lines if it is not feasible.
+  std::string trajectory;
+  std::vector<double> required_torque, effort;
+  bool feasible = true;
+  std::string feasibility_warning;
 };
 
 /// Thrown when --emulator was asked for and the toolchain or QEMU cannot be used.

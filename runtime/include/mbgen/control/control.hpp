@@ -4,14 +4,17 @@
 //
 //   1. the state used by the law: the EKF's estimate (predict from the previous estimate with the
 //      previous torque, correct with y), or without estimator q = y and qd = the backward
-//      difference (y - y_prev) / h (there are no velocity sensors); on the first step after
-//      reset(), q = y and qd = 0 (and the EKF starts there, P = P0);
+//      difference (y - y_prev) / h (there are no velocity sensors). The first step after
+//      reset() starts from the plant's initial state where it is known (set_initial_state: the
+//      EKF's estimate is that state, P = P0; without estimator q = y and qd = its velocity),
+//      and only where nothing is known from q = y, qd = 0;
 //   2. M, C and N at that state, once (the model's dynamics_terms): the law uses them, and the
 //      next step's EKF prediction reuses them for its first RK4 stage;
 //   3. the law, then the effort clamp; the anti-windup flags for the next step.
 //
-// Templated on the model (NumericModel, a generated model wrapper, CompiledModel). C++11, no
-// heap, no exceptions: this is the code the firmware compiles.
+// Templated on the model (NumericModel, a generated model wrapper, CompiledModel) and the
+// filter (control/ekf.hpp's Ekf; control/ekf_dense.hpp's DenseEkf, the first version, for
+// comparison). C++11, no heap, no exceptions: this is the code the firmware compiles.
 #pragma once
 
 #include "mbgen/control/ekf.hpp"
@@ -25,13 +28,15 @@ inline namespace MBGEN_CONTROL_BACKEND {
 
 enum EstimatorKind { kNoEstimator, kEkfEstimator };
 
-template <typename Model, int MaxDof, typename T = typename ModelScalar<Model>::type>
+template <typename Model, int MaxDof, typename T = typename ModelScalar<Model>::type,
+          typename Filter = Ekf<T, MaxDof> >
 class Control {
  public:
   typedef T Scalar;
+  typedef Filter FilterType;
 
   Control() : model_(0), n_(0), h_(0), estimator_(kNoEstimator), limit_tolerance_(T(1e-3)),
-              first_(true) {}
+              first_(true), has_initial_(false) {}
 
   /// Binds the model (which must outlive this object), sizes everything for its degrees of
   /// freedom and sets the sample time h (s). Limits default to none; gains to zero. Returns
@@ -43,6 +48,7 @@ class Control {
     n_ = n;
     h_ = h;
     estimator_ = estimator;
+    has_initial_ = false;
     if (!strategy_.init(strategy, n, h) || !ekf_.init(n)) return false;
     terms_.M.resize(n, n);
     terms_.C.resize(n, n);
@@ -51,6 +57,7 @@ class Control {
       lower_[i] = -T(HUGE_VAL);
       upper_[i] = T(HUGE_VAL);
       effort_[i] = T(HUGE_VAL);
+      q0_[i] = qd0_[i] = T(0);
     }
     reset();
     return true;
@@ -67,6 +74,18 @@ class Control {
   /// A joint within this distance of a limit (rad or m) counts as held there (anti-windup).
   void set_limit_tolerance(T tolerance) { limit_tolerance_ = tolerance; }
 
+  /// The plant's state at the first step after reset() (n entries each), where it is known (the
+  /// simulator's initial state, the firmware's trajectory at t = 0): the first estimate is then
+  /// that state instead of (y, 0). Kept across reset(); init() forgets it.
+  void set_initial_state(const T* q0, const T* qd0) {
+    for (int i = 0; i < n_; ++i) {
+      q0_[i] = q0[i];
+      qd0_[i] = qd0[i];
+    }
+    has_initial_ = true;
+  }
+  bool has_initial_state() const { return has_initial_; }
+
   /// Forgets the past: the next step is a first step (integral, estimate, difference restart).
   void reset() {
     first_ = true;
@@ -79,19 +98,20 @@ class Control {
 
   Strategy<T, MaxDof>& strategy() { return strategy_; }
   const Strategy<T, MaxDof>& strategy() const { return strategy_; }
-  Ekf<T, MaxDof>& ekf() { return ekf_; }
-  const Ekf<T, MaxDof>& ekf() const { return ekf_; }
+  Filter& ekf() { return ekf_; }
+  const Filter& ekf() const { return ekf_; }
   EstimatorKind estimator() const { return estimator_; }
 
   /// One control step; tau receives n torques (or forces), clamped to the effort limits.
   void step(const T* q_d, const T* qd_d, const T* qdd_d, const T* y, T* tau) {
     const int n = n_;
     if (first_) {
+      const bool ekf = estimator_ == kEkfEstimator;
       for (int i = 0; i < n; ++i) {
-        q_[i] = y[i];
-        qd_[i] = T(0);
+        q_[i] = has_initial_ && ekf ? q0_[i] : y[i];
+        qd_[i] = has_initial_ ? qd0_[i] : T(0);
       }
-      if (estimator_ == kEkfEstimator) ekf_.reset(q_, qd_);
+      if (ekf) ekf_.reset(q_, qd_);
     } else if (estimator_ == kEkfEstimator) {
       ekf_.predict(*model_, tau_, terms_, h_);   // terms_ and tau_ are the previous step's
       ekf_.correct(y);
@@ -149,12 +169,13 @@ class Control {
   T h_;
   EstimatorKind estimator_;
   T limit_tolerance_;
-  bool first_;
+  bool first_, has_initial_;
   Strategy<T, MaxDof> strategy_;
-  Ekf<T, MaxDof> ekf_;
+  Filter ekf_;
   DynamicsTerms<T, MaxDof> terms_;
   T lower_[MaxDof], upper_[MaxDof], effort_[MaxDof];
   T q_[MaxDof], qd_[MaxDof], y_prev_[MaxDof], tau_[MaxDof], tau_raw_[MaxDof];
+  T q0_[MaxDof], qd0_[MaxDof];   // the plant's initial state, if has_initial_
   signed char freeze_[MaxDof];
 };
 

@@ -1,16 +1,28 @@
-// The extended Kalman filter of the original study: state x = [q; qd] (2n), input tau,
-// measurement y = q (hinge-angle sensors only).
+// The extended Kalman filter of the original study, written for the module's processor: state
+// x = [q; qd] (2n), input tau, measurement y = q (hinge-angle sensors only, H = [I 0]).
 //
 //   predict:  x- = RK4 of x' = f(x, u) over the sample time h (the model's forward dynamics)
-//             P- = A P A^T + W Q W^T,  A = sum_k (hF)^k / k!, k = 0..4,  F = df/dx at (x, u)
-//   correct:  S = H P- H^T + V R V^T,  K = P- H^T S^-1,  x = x- + K (y - H x-),
-//             P = (I - K H) P- (I - K H)^T + K V R V^T K^T   (Joseph form, then symmetrised)
+//             P- = A P A^T + Q,  A = I + hF,  F = df/dx = [0 I; G],  G = [dqdd/dq  dqdd/dqd]
+//   correct:  one scalar update per joint i (R diagonal): s = P_ii + r_i, g = P e_i / s,
+//             x += g (y_i - x_i), P -= g (P e_i)^T
 //
-// with H = [I 0]. F comes from the model's analytic state_jacobians; A is exactly the Jacobian
-// of the RK4 step for the system linearised at (x, u) (F frozen over the step), which is exp(hF)
-// to O(h^5); it differs from the Jacobian of the nonlinear RK4 map only through the change of F
-// along the step (docs/control.md). Defaults as in the original experiments: Q = diag(0.1 per
-// angle, 1e-4 per velocity), R = I, W = I, V = I, P0 = Q. C++11, no heap, no exceptions.
+// Why this form (docs/control.md, "The estimator"):
+// - A = I + hF is the first-order discretisation; exp(hF) differs by O(h^2), and at the
+//   control rates of the modules the estimates agree with the fourth-order series of the dense
+//   filter (control/ekf_dense.hpp) to well below the noise (measured in tests/test_control.cpp).
+// - With F's top half [0 I], A P A^T = P + h (FP + (FP)^T) + h^2 F P F^T needs one product
+//   Y = G P (n x 2n) and G P G^T (one triangle): about 5 n^3 multiply-adds instead of the dense
+//   16 n^3 and more of the fourth-order series.
+// - P is symmetric: every update writes the upper triangle, which is mirrored once.
+// - Sequential scalar updates give exactly the batch Kalman update when R is diagonal, with one
+//   divide per joint: no inverse and no Cholesky factorisation of S.
+// - Joints in different components (subtrees that meet only at the fixed base) never couple
+//   through the dynamics, so F is block diagonal over them and so is P (Q, P0 and R must not
+//   couple them either): each component is filtered on its own, in its own block.
+//
+// Defaults (init): the original experiments' Q = diag(0.1 per angle, 1e-4 per velocity),
+// R = I, P0 = Q, one component. The simulator and the firmware set their own (docs/control.md).
+// C++11, no heap, no exceptions: the host and the firmware compile this one source.
 #pragma once
 
 #include "mbgen/control/matrix.hpp"
@@ -21,48 +33,100 @@ namespace mbgen {
 namespace control {
 inline namespace MBGEN_CONTROL_BACKEND {
 
+/// x (2n: [q; qd]) advanced by one RK4 step of x' = f(x, tau) over h, given qdd at x (the
+/// first stage's acceleration); stages 2 to 4 call the model's forward dynamics.
+template <typename T, int MaxDof, typename Model>
+void rk4_state_step(const Model& model, const T* tau, T h, int n, const T* qdd, T* x) {
+  const int m = 2 * n;
+  T k[4][2 * MaxDof] = {};
+  T xs[2 * MaxDof] = {};
+  for (int i = 0; i < n; ++i) {
+    k[0][i] = x[n + i];
+    k[0][n + i] = qdd[i];
+  }
+  const T kStage[3] = {T(0.5), T(0.5), T(1)};
+  for (int s = 1; s < 4; ++s) {
+    for (int i = 0; i < m; ++i) xs[i] = x[i] + kStage[s - 1] * h * k[s - 1][i];
+    for (int i = 0; i < n; ++i) k[s][i] = xs[n + i];
+    model.forward_dynamics(xs, xs + n, tau, k[s] + n);
+  }
+  const T h6 = h / 6;
+  for (int i = 0; i < m; ++i) x[i] += h6 * (k[0][i] + 2 * k[1][i] + 2 * k[2][i] + k[3][i]);
+}
+
 template <typename T, int MaxDof>
 class Ekf {
  public:
-  typedef Matrix<T, 2 * MaxDof, 2 * MaxDof> StateMatrix;
-  typedef Matrix<T, MaxDof, MaxDof> MeasurementMatrix;
-  typedef Matrix<T, 2 * MaxDof> StateVector;
+  static const int kMaxState = 2 * MaxDof;
 
-  Ekf() : n_(0) {}
+  Ekf() : n_(0), components_(0) {}
 
-  /// Sizes the filter for n joints and sets the default covariances; x = 0, P = P0.
+  /// Sizes the filter for n joints, all in one component, with the original defaults; x = 0,
+  /// P = P0. Returns false if n is out of range.
   bool init(int n) {
     if (n < 1 || n > MaxDof) return false;
     n_ = n;
-    const int m = 2 * n;
-    Q_.resize(m, m);
-    W_.resize(m, m);
-    W_.set_identity();
-    for (int i = 0; i < n; ++i) {
-      Q_(i, i) = T(0.1);
-      Q_(n + i, n + i) = T(1e-4);
-    }
-    R_.resize(n, n);
-    R_.set_identity();
-    V_.resize(n, n);
-    V_.set_identity();
-    P0_ = Q_;
-    F_.resize(m, m);
-    A_.resize(m, m);
-    IKH_.resize(m, m);
-    dfdu_.resize(m, n);
-    update_noise();
-    x_.resize(m, 1);
-    P_ = P0_;
+    int component[MaxDof];
+    for (int i = 0; i < n; ++i) component[i] = 0;
+    set_coupling(component);
+    for (int i = 0; i < kMaxState; ++i) x_[i] = T(0);
     return true;
   }
 
-  // Covariances, row-major: Q, W, P0 are 2n x 2n; R, V are n x n. Setters copy the array.
-  void set_process_noise(const T* Q) { Q_.assign(Q); update_noise(); }
-  void set_process_noise_input(const T* W) { W_.assign(W); update_noise(); }
-  void set_measurement_noise(const T* R) { R_.assign(R); update_noise(); }
-  void set_measurement_noise_input(const T* V) { V_.assign(V); update_noise(); }
-  void set_initial_covariance(const T* P0) { P0_.assign(P0); }
+  /// Which joints can couple: joint i belongs to component[i] (0 .. n-1); joints of different
+  /// components never do (branches that meet only at the fixed base). Lays the blocks out
+  /// anew and restores the default Q, R and P0, so it comes before the covariance setters.
+  /// Returns false (and changes nothing) for an id out of range.
+  bool set_coupling(const int* component) {
+    const int n = n_;
+    for (int i = 0; i < n; ++i)
+      if (component[i] < 0 || component[i] >= n) return false;
+    components_ = 0;
+    int count = 0, offset = 0;
+    for (int id = 0; id < n; ++id) {   // components in the order of their ids, joints ascending
+      const int start = count;
+      for (int i = 0; i < n; ++i) {
+        if (component[i] != id) continue;
+        component_of_[i] = components_;
+        local_[i] = count - start;
+        joints_[count++] = i;
+      }
+      if (count == start) continue;
+      start_[components_] = start;
+      size_[components_] = count - start;
+      for (int j = start; j < count; ++j) {
+        state_index_[start + j] = joints_[j];
+        state_index_[count + j] = n + joints_[j];
+      }
+      offset_[components_] = offset;
+      offset += 4 * (count - start) * (count - start);
+      ++components_;
+    }
+    for (int i = 0; i < offset; ++i) Q_[i] = T(0);
+    for (int c = 0; c < components_; ++c) {
+      const int k = size_[c];
+      for (int i = 0; i < k; ++i) {
+        block(Q_, c, i, i) = T(0.1);
+        block(Q_, c, k + i, k + i) = T(1e-4);
+      }
+    }
+    for (int i = 0; i < offset; ++i) P0_[i] = P_[i] = Q_[i];
+    for (int i = 0; i < n; ++i) r_[i] = T(1);
+    return true;
+  }
+
+  // Covariances, row-major over x = [q; qd]: Q and P0 are 2n x 2n and symmetric (the upper
+  // triangle is read), R is n x n and must be diagonal. A setter returns false, and changes
+  // nothing, if its matrix couples two components or R is not diagonal.
+  bool set_process_noise(const T* Q) { return scatter(Q, Q_); }
+  bool set_initial_covariance(const T* P0) { return scatter(P0, P0_); }
+  bool set_measurement_noise(const T* R) {
+    for (int i = 0; i < n_; ++i)
+      for (int j = 0; j < n_; ++j)
+        if (i != j && !(R[i * n_ + j] == 0)) return false;
+    for (int i = 0; i < n_; ++i) r_[i] = R[i * n_ + i];
+    return true;
+  }
 
   /// x = [q; qd], P = P0.
   void reset(const T* q, const T* qd) {
@@ -70,127 +134,212 @@ class Ekf {
       x_[i] = q[i];
       x_[n_ + i] = qd[i];
     }
-    P_ = P0_;
+    const int used = offset_[components_ - 1] + 4 * size_[components_ - 1] *
+                                                     size_[components_ - 1];
+    for (int i = 0; i < used; ++i) P_[i] = P0_[i];
   }
 
   /// The prediction over h from the current estimate with input tau. `d` holds M, C and N at
   /// the current estimate (the control step computed them): RK4's first stage reuses them.
   template <typename Model>
-  void predict(const Model& model, const T* tau, const DynamicsTerms<T, MaxDof>& d, T h) {
-    const int n = n_, m = 2 * n_;
-    // F = df/dx at (x, tau), then A = I + hF + (hF)^2/2 + (hF)^3/6 + (hF)^4/24 by Horner:
-    // the Jacobian of this RK4 step with F frozen over the step.
-    model.state_jacobians(x_.data(), x_.data() + n, tau, F_.data(), dfdu_.data());
-    A_.set_identity();
-    add_scaled(A_, h / 4, F_);
-    for (int k = 3; k >= 1; --k) {
-      multiply_sparse(F_, A_, T1_);   // T1 = F A; F's top half is [0 I]
-      A_.set_identity();
-      add_scaled(A_, h / k, T1_);
-    }
-
-    // RK4. Stage 1: qdd = M^-1 (tau - C qd - N) with the shared terms.
-    T k[4][2 * MaxDof] = {};
-    T xs[2 * MaxDof] = {};
-    {
-      T L[MaxDof * MaxDof] = {};
-      for (int i = 0; i < n * n; ++i) L[i] = d.M[i];
-      T* qdd = k[0] + n;
-      for (int i = 0; i < n; ++i) {
-        T s = tau[i] - d.N[i];
-        for (int j = 0; j < n; ++j) s -= d.C(i, j) * x_[n + j];
-        qdd[i] = s;
-      }
-      if (cholesky_factor(L, n)) {
-        cholesky_solve(L, n, qdd);
-      } else {
-        model.forward_dynamics(x_.data(), x_.data() + n, tau, qdd);
-      }
-      for (int i = 0; i < n; ++i) k[0][i] = x_[n + i];
-    }
-    const T kStage[3] = {T(0.5), T(0.5), T(1)};
-    for (int s = 1; s < 4; ++s) {
-      for (int i = 0; i < m; ++i) xs[i] = x_[i] + kStage[s - 1] * h * k[s - 1][i];
-      for (int i = 0; i < n; ++i) k[s][i] = xs[n + i];
-      model.forward_dynamics(xs, xs + n, tau, k[s] + n);
-    }
-    const T h6 = h / 6;
-    for (int i = 0; i < m; ++i) x_[i] += h6 * (k[0][i] + 2 * k[1][i] + 2 * k[2][i] + k[3][i]);
-
-    // P- = A P A^T + W Q W^T, as A (A P)^T (P is symmetric): both products skip A's zeros,
-    // the second computes the upper triangle only.
-    multiply_sparse(A_, P_, T1_);
-    multiply_transposed_upper(A_, T1_, P_);
-    mirror_upper(P_);
-    add_scaled(P_, T(1), WQW_);
-    symmetrize(P_);
+  void predict(const Model& model, const T* tau, const DynamicsTerms<T, MaxDof>& /* d */,
+               T h) {
+    // F at (x, tau) before x moves on: the Jacobian of the step is taken where it starts.
+    model.state_jacobians(x_, x_ + n_, tau, F_, dfdu_);
+    // RK4's first stage from the model's forward dynamics: on a small core the generated
+    // function costs less than a Cholesky factorisation of the whole M in loops.
+    T qdd[MaxDof];
+    model.forward_dynamics(x_, x_ + n_, tau, qdd);
+    rk4_state_step<T, MaxDof>(model, tau, h, n_, qdd, x_);
+    for (int c = 0; c < components_; ++c) predict_covariance(c, h);
   }
 
-  /// The correction with a measurement y of the n joint angles. Returns false (and leaves the
-  /// prediction) if the innovation covariance is not positive definite.
+  /// The correction with a measurement y of the n joint angles, one scalar update per joint.
+  /// Returns false if an innovation variance was not positive (that joint's update skipped).
   bool correct(const T* y) {
-    const int n = n_, m = 2 * n_;
-    // S = P-[0:n, 0:n] + V R V^T, factorised.
-    T S[MaxDof * MaxDof] = {};
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) S[i * n + j] = P_(i, j) + VRV_(i, j);
-    if (!cholesky_factor(S, n)) return false;
-    T inverse_diagonal[MaxDof] = {};
-    cholesky_reciprocal_diagonal(S, n, inverse_diagonal);
-    // K^T = S^-1 H P- = S^-1 P-[0:n, :] (S symmetric), one column of K^T at a time.
-    Kt_.resize(n, m);
-    for (int c = 0; c < m; ++c) {
-      T col[MaxDof] = {};
-      for (int i = 0; i < n; ++i) col[i] = P_(i, c);
-      cholesky_solve(S, inverse_diagonal, n, col);
-      for (int i = 0; i < n; ++i) Kt_(i, c) = col[i];
-    }
-    T innovation[MaxDof] = {};
-    for (int i = 0; i < n; ++i) innovation[i] = y[i] - x_[i];
-    for (int r = 0; r < m; ++r) {
-      T s = 0;
-      for (int i = 0; i < n; ++i) s += Kt_(i, r) * innovation[i];
-      x_[r] += s;
-    }
-    // Joseph form: P = (I - K H) P- (I - K H)^T + K (V R V^T) K^T, the first term as
-    // (I - K H) ((I - K H) P-)^T, the second as K^T' (VRV K^T) (VRV is symmetric): upper
-    // triangles from the left operands' nonzero entries, then mirrored.
-    IKH_.set_identity();
-    for (int r = 0; r < m; ++r)
-      for (int i = 0; i < n; ++i) IKH_(r, i) -= Kt_(i, r);
-    multiply_sparse(IKH_, P_, T1_);
-    multiply_transposed_upper(IKH_, T1_, P_);
-    multiply_sparse(VRV_, Kt_, RKt_);   // n x m
-    add_transposed_product_upper(P_, Kt_, RKt_);
-    mirror_upper(P_);
-    return true;
+    bool ok = true;
+    for (int c = 0; c < components_; ++c) ok = correct_component(c, y) && ok;
+    return ok;
   }
 
   int dof() const { return n_; }
-  const T* state() const { return x_.data(); }       // [q; qd]
-  const T* q() const { return x_.data(); }
-  const T* qd() const { return x_.data() + n_; }
-  const StateMatrix& covariance() const { return P_; }
-  /// The discrete-time Jacobian A of the last prediction.
-  const StateMatrix& transition() const { return A_; }
-
- private:
-  void update_noise() {
-    // W Q W^T and V R V^T change only when a covariance is set: computed here, not per step.
-    multiply(W_, Q_, T1_);
-    multiply_transposed(T1_, W_, WQW_);
-    MeasurementMatrix VR;
-    multiply(V_, R_, VR);
-    multiply_transposed(VR, V_, VRV_);
+  const T* state() const { return x_; }       // [q; qd]
+  const T* q() const { return x_; }
+  const T* qd() const { return x_ + n_; }
+  int components() const { return components_; }
+  /// Entry (i, j) of P over x = [q; qd] (zero between components).
+  T covariance(int i, int j) const {
+    const int a = i % n_, b = j % n_;
+    const int c = component_of_[a];
+    if (component_of_[b] != c) return T(0);
+    const int k = size_[c];
+    return P_[offset_[c] + (local_[a] + (i >= n_ ? k : 0)) * 2 * k + local_[b] +
+              (j >= n_ ? k : 0)];
   }
 
-  int n_;
-  StateVector x_;
-  StateMatrix P_, P0_, Q_, W_, WQW_;
-  MeasurementMatrix R_, V_, VRV_;
-  StateMatrix F_, A_, IKH_, T1_;
-  Matrix<T, 2 * MaxDof, MaxDof> dfdu_;
-  Matrix<T, MaxDof, 2 * MaxDof> Kt_, RKt_;
+ private:
+  T& block(T* storage, int c, int a, int b) {
+    return storage[offset_[c] + a * 2 * size_[c] + b];
+  }
+  // Local index a (0 .. 2k) of component c as an index of x.
+  int state_index(int c, int a) const {
+    const int k = size_[c];
+    return a < k ? joints_[start_[c] + a] : n_ + joints_[start_[c] + a - k];
+  }
+
+  // The blocks of a 2n x 2n matrix (upper triangle), if it does not couple components.
+  bool scatter(const T* full, T* storage) {
+    const int m = 2 * n_;
+    for (int i = 0; i < m; ++i)
+      for (int j = i; j < m; ++j)
+        if (component_of_[i % n_] != component_of_[j % n_] && !(full[i * m + j] == 0))
+          return false;
+    for (int c = 0; c < components_; ++c) {
+      const int w = 2 * size_[c];
+      for (int a = 0; a < w; ++a)
+        for (int b = a; b < w; ++b) {
+          const int i = state_index(c, a), j = state_index(c, b);
+          const T v = i <= j ? full[i * m + j] : full[j * m + i];
+          block(storage, c, a, b) = v;
+          block(storage, c, b, a) = v;
+        }
+    }
+    return true;
+  }
+
+  // P- = A P A^T + Q on component c's block, with A = I + hF, F = [0 I; G]:
+  //   P- = P + h (F P + (F P)^T) + h^2 F P F^T + Q,  F P = [P_v; Y],  Y = G P,
+  // so that, with k joints and (a, b) in the upper triangle,
+  //   qq: P_ab + h (P_{a,k+b} + P_{b,k+a}) + h^2 P_{k+a,k+b}
+  //   qv: P_{a,k+b} + h (P_{k+a,k+b} + Y_{b,a}) + h^2 Y_{b,k+a}
+  //   vv: P_{k+a,k+b} + h (Y_{a,k+b} + Y_{b,k+a}) + h^2 Y_a . G_b
+  // each entry written in place after the entries it reads (qq, then qv, then vv).
+  void predict_covariance(int c, T h) {
+    const int k = size_[c], w = 2 * k;
+    T* P = P_ + offset_[c];
+    gather_jacobian(c);
+    multiply_by_symmetric(G_, k, w, P, Y_);   // P is whole (mirrored) here
+    vv_products(k, w);
+    const T h2 = h * h;
+    for (int a = 0; a < k; ++a) {
+      T* pa = P + a * w;
+      const T* pva = P + (k + a) * w;
+      for (int b = a; b < k; ++b)
+        pa[b] += h * (pa[k + b] + P[b * w + k + a]) + h2 * pva[k + b];
+    }
+    for (int a = 0; a < k; ++a) {
+      T* pa = P + a * w;
+      const T* pva = P + (k + a) * w;
+      for (int b = 0; b < k; ++b) {
+        const T* yb = Y_ + b * w;
+        pa[k + b] += h * (pva[k + b] + yb[a]) + h2 * yb[k + a];
+      }
+    }
+    for (int a = 0; a < k; ++a) {
+      T* pva = P + (k + a) * w;
+      const T* ya = Y_ + a * w;
+      const T* da = D_ + a * k;
+      for (int b = a; b < k; ++b) pva[k + b] += h * (ya[k + b] + Y_[b * w + k + a]) + h2 * da[b];
+    }
+    const T* Q = Q_ + offset_[c];
+    for (int a = 0; a < w; ++a) {
+      T* pa = P + a * w;
+      const T* qa = Q + a * w;
+      for (int b = a; b < w; ++b) pa[b] += qa[b];
+    }
+    mirror_upper(P, w);
+  }
+
+  // G = component c's rows of dqdd/dq and dqdd/dqd (F's bottom half), its own columns only.
+  void gather_jacobian(int c) {
+    const int k = size_[c], w = 2 * k, m = 2 * n_;
+    const int* joints = joints_ + start_[c];
+    for (int i = 0; i < k; ++i) {
+      const T* row = F_ + (n_ + joints[i]) * m;
+      T* g = G_ + i * w;
+      for (int j = 0; j < k; ++j) {
+        g[j] = row[joints[j]];
+        g[k + j] = row[n_ + joints[j]];
+      }
+    }
+  }
+
+  // D = Y G^T (k x k), the upper triangle: two rows of each at a time.
+  void vv_products(int k, int w) {
+    if (k > MaxDof) return;   // never (set_coupling): tells the compiler D_ is large enough
+    int a = 0;
+    for (; a + 2 <= k; a += 2) {
+      const T* y = Y_ + a * w;
+      int b = a;
+      for (; b + 2 <= k; b += 2) {
+        T s[4];
+        dot_2x2(y, y + w, G_ + b * w, G_ + (b + 1) * w, w, s);
+        D_[a * k + b] = s[0];
+        D_[a * k + b + 1] = s[1];
+        D_[(a + 1) * k + b] = s[2];   // (a + 1, a) when b == a: below the diagonal, unused
+        D_[(a + 1) * k + b + 1] = s[3];
+      }
+      for (; b < k; ++b) {
+        D_[a * k + b] = dot(y, G_ + b * w, w);
+        D_[(a + 1) * k + b] = dot(y + w, G_ + b * w, w);
+      }
+    }
+    for (; a < k; ++a)
+      for (int b = a; b < k; ++b) D_[a * k + b] = dot(Y_ + a * w, G_ + b * w, w);
+  }
+
+  // The k scalar updates of component c: P -= g c^T with c = P e_i, g = c / (c_i + r_i), on
+  // the upper triangle two rows at a time (they share the loads of c). P is whole (mirrored)
+  // before and after.
+  bool correct_component(int c, const T* y) {
+    const int k = size_[c], w = 2 * k;
+    T* P = P_ + offset_[c];
+    const int* index = state_index_ + 2 * start_[c];   // local -> index in x
+    bool ok = true;
+    T col[2 * MaxDof], g[2 * MaxDof];
+    for (int i = 0; i < k; ++i) {
+      // Column i of P from its upper triangle (rows below i were updated in the upper only).
+      for (int a = 0; a < i; ++a) col[a] = P[a * w + i];
+      for (int a = i; a < w; ++a) col[a] = P[i * w + a];
+      const T s = col[i] + r_[index[i]];
+      if (!(s > T(0))) {
+        ok = false;
+        continue;
+      }
+      const T inverse = T(1) / s;
+      const T innovation = y[index[i]] - x_[index[i]];
+      for (int a = 0; a < w; ++a) {
+        g[a] = col[a] * inverse;
+        x_[index[a]] += g[a] * innovation;
+      }
+      for (int a = 0; a < w; a += 2) {   // w is even
+        T* p0 = P + a * w;
+        T* p1 = p0 + w;
+        const T g0 = g[a], g1 = g[a + 1];
+        p0[a] -= g0 * col[a];
+        for (int b = a + 1; b < w; ++b) {
+          const T cb = col[b];
+          p0[b] -= g0 * cb;
+          p1[b] -= g1 * cb;
+        }
+      }
+    }
+    mirror_upper(P, w);
+    return ok;
+  }
+
+  int n_, components_;
+  // Component c: joints joints_[start_[c] .. start_[c] + size_[c]) ascending, its blocks at
+  // offset_[c] in P_, Q_, P0_ (2k x 2k row-major over [q_J; qd_J], whole and symmetric).
+  int start_[MaxDof], size_[MaxDof], offset_[MaxDof];
+  int joints_[MaxDof], component_of_[MaxDof], local_[MaxDof];
+  int state_index_[2 * MaxDof];   // at 2 start_[c]: component c's local index -> index in x
+  T x_[kMaxState];
+  T P_[kMaxState * kMaxState], Q_[kMaxState * kMaxState], P0_[kMaxState * kMaxState];
+  T r_[MaxDof];
+  // Scratch of the prediction: the model's Jacobians, then G, Y and G P G^T of one component.
+  T F_[kMaxState * kMaxState], dfdu_[kMaxState * MaxDof];
+  T G_[MaxDof * kMaxState], Y_[MaxDof * kMaxState], D_[MaxDof * MaxDof];
 };
 
 }  // inline namespace MBGEN_CONTROL_BACKEND

@@ -206,6 +206,49 @@ void mirror_upper(MA& A) {
     for (int j = 0; j < i; ++j) A(i, j) = A(j, i);
 }
 
+/// Copies the upper triangle of a row-major w x w array into its lower one.
+template <typename T>
+void mirror_upper(T* A, int w) {
+  for (int i = 1; i < w; ++i) {
+    T* row = A + i * w;
+    for (int j = 0; j < i; ++j) row[j] = A[j * w + i];
+  }
+}
+
+/// a . b over n entries, by four partial sums: a small core's compiler (-Os) does not unroll,
+/// and one loop branch per four multiply-adds is what lets the FPU's arithmetic dominate.
+template <typename T>
+T dot(const T* a, const T* b, int n) {
+  T s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    s0 += a[i] * b[i];
+    s1 += a[i + 1] * b[i + 1];
+    s2 += a[i + 2] * b[i + 2];
+    s3 += a[i + 3] * b[i + 3];
+  }
+  for (; i < n; ++i) s0 += a[i] * b[i];
+  return (s0 + s1) + (s2 + s3);
+}
+
+/// The four dot products of a0, a1 with b0, b1 over n entries, s = {a0.b0, a0.b1, a1.b0,
+/// a1.b1}: four loads feed four multiply-adds, where one product at a time loads twice as much.
+template <typename T>
+void dot_2x2(const T* a0, const T* a1, const T* b0, const T* b1, int n, T* s) {
+  T s00 = 0, s01 = 0, s10 = 0, s11 = 0;
+  for (int k = 0; k < n; ++k) {
+    const T x0 = a0[k], x1 = a1[k], y0 = b0[k], y1 = b1[k];
+    s00 += x0 * y0;
+    s01 += x0 * y1;
+    s10 += x1 * y0;
+    s11 += x1 * y1;
+  }
+  s[0] = s00;
+  s[1] = s01;
+  s[2] = s10;
+  s[3] = s11;
+}
+
 #if defined(MBGEN_BLACKFIN_DSP)
 namespace dsp {
 inline void mat_mul(const float* x, int rx, int cx, const float* y, int cy, float* p) {
@@ -244,6 +287,12 @@ void multiply_vector(const T* A, int rows, int cols, const T* x, T* y) {
   dsp::mat_mul(A, rows, cols, x, 1, y);
 }
 
+/// Y = G P for row-major G (rows x w) and a symmetric, whole w x w P: the library's product.
+template <typename T>
+void multiply_by_symmetric(const T* G, int rows, int w, const T* P, T* Y) {
+  dsp::mat_mul(G, rows, w, P, w, Y);
+}
+
 /// A += s B (same sizes).
 template <typename MA, typename MB>
 void add_scaled(MA& A, typename MA::Scalar s, const MB& B) {
@@ -268,6 +317,33 @@ void multiply_transposed(const MA& A, const MB& B, MC& C) {
       for (int k = 0; k < A.cols(); ++k) s += A(i, k) * B(j, k);
       C(i, j) = s;
     }
+}
+
+/// Y = G P for row-major G (rows x w) and a symmetric, whole w x w P: entry (i, j) is the dot
+/// product of row i of G with row j of P (= column j), both contiguous; two rows of each at a
+/// time (dot_2x2).
+template <typename T>
+void multiply_by_symmetric(const T* G, int rows, int w, const T* P, T* Y) {
+  int i = 0;
+  for (; i + 2 <= rows; i += 2) {
+    const T* g = G + i * w;
+    T* y = Y + i * w;
+    int j = 0;
+    for (; j + 2 <= w; j += 2) {
+      T s[4];
+      dot_2x2(g, g + w, P + j * w, P + (j + 1) * w, w, s);
+      y[j] = s[0];
+      y[j + 1] = s[1];
+      y[w + j] = s[2];
+      y[w + j + 1] = s[3];
+    }
+    for (; j < w; ++j) {
+      y[j] = dot(g, P + j * w, w);
+      y[w + j] = dot(g + w, P + j * w, w);
+    }
+  }
+  for (; i < rows; ++i)
+    for (int j = 0; j < w; ++j) Y[i * w + j] = dot(G + i * w, P + j * w, w);
 }
 
 /// y = A x for row-major A of size rows x cols and raw arrays (x and y must not alias).

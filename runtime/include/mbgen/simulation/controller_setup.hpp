@@ -4,6 +4,7 @@
 #pragma once
 
 #include "mbgen/control/control.hpp"
+#include "mbgen/control/ekf_dense.hpp"
 #include "mbgen/design/control_design.hpp"
 #include "mbgen/simulation/scenario.hpp"
 #include "mbgen/simulation/trajectory.hpp"
@@ -30,20 +31,48 @@ struct ControllerSetup {
   Eigen::MatrixXd K;                        // n x 2n (local stabilization, else zero)
   Eigen::VectorXd u_s;                      // n (local stabilization, else zero)
   std::optional<LocalDesign> local;         // local stabilization's design
-  // The EKF's covariances (the defaults of control/ekf.hpp unless the scenario gives them).
-  Eigen::MatrixXd Q, W, P0;                 // 2n x 2n
-  Eigen::MatrixXd R, V;                     // n x n
+  // The plant's initial state (the trajectory's, inside the software limits): the controller's
+  // first estimate (Control::set_initial_state).
+  Eigen::VectorXd q0, qd0;
+  // The EKF's covariances as the filter takes them: Q = W Q W^T and P0 (2n x 2n), R = V R V^T
+  // (n x n, diagonal), from ekf_covariances unless the scenario gives them.
+  Eigen::MatrixXd Q, P0, R;
+  // The EKF's components (Ekf::set_coupling): joints that never couple through the dynamics
+  // (subtrees that meet only at the fixed base) and that Q and P0 do not couple either.
+  std::vector<int> coupling;
 };
 
-/// The EKF's default covariances for n joints, those of control/ekf.hpp's Ekf::init:
-/// Q = diag(0.1 per angle, 1e-4 per velocity), W = I, P0 = Q; R = I, V = I.
-void default_ekf_covariances(int n, Eigen::MatrixXd& Q, Eigen::MatrixXd& W, Eigen::MatrixXd& P0,
-                             Eigen::MatrixXd& R, Eigen::MatrixXd& V);
+/// The filter's bandwidth, as a multiple of the control bandwidth, when the scenario gives none.
+constexpr double kEkfBandwidthRatio = 0.75;
+/// R when the sensor model has no noise (rad^2): the filter needs a positive variance.
+constexpr double kMinSensorVariance = 1e-8;
+
+struct EkfCovariances {
+  Eigen::MatrixXd Q, P0, R;   // 2n x 2n, 2n x 2n, n x n
+};
+
+/// The EKF's covariances for n joints and sample time h (docs/control.md):
+/// - Original: the original experiments' Q = diag(0.1 per angle, 1e-4 per velocity), P0 = Q,
+///   R = I (control/ekf.hpp's Ekf::init);
+/// - Sensor: R = the sensors' noise variance (at least kMinSensorVariance); per joint Q is the
+///   white-noise-acceleration model q [h^3/3, h^2/2; h^2/2, h] whose density
+///   q = bandwidth^4 R h gives the steady-state filter that bandwidth (rad/s); P0 = Q, since the
+///   first estimate is the plant's known initial state.
+EkfCovariances ekf_covariances(EkfPreset preset, int n, double noise_variance, double bandwidth,
+                               double h);
+
+/// The EKF's components from the topology: joint i's is the root of its subtree (its ancestor
+/// attached to the world), whose index names it.
+std::vector<int> topology_coupling(const ResolvedModel& model);
 
 namespace detail {
 // The parts of controller_setup that do not depend on the controller's model type.
-void setup_limits_and_ekf(const Setup& setup, const Scenario& scenario, ControllerSetup& c);
+void setup_limits_and_ekf(const ResolvedModel& model, const Setup& setup,
+                          const Scenario& scenario, ControllerSetup& c);
 void override_gains(const Scenario& scenario, ControllerSetup& c);
+// The plant's initial state: the trajectory's, put inside the software limits.
+void plant_initial_state(const Setup& setup, const Scenario& scenario, Eigen::VectorXd& q,
+                         Eigen::VectorXd& qd);
 }  // namespace detail
 
 /// The configuration for `scenario`: limits, gains from the controller's model at the
@@ -65,7 +94,8 @@ ControllerSetup controller_setup(const ResolvedModel& model,
                                                      : control::kNoEstimator;
   c.h = scenario.control_dt;
   c.anti_windup = scenario.anti_windup;
-  detail::setup_limits_and_ekf(setup, scenario, c);
+  detail::setup_limits_and_ekf(model, setup, scenario, c);
+  detail::plant_initial_state(setup, scenario, c.q0, c.qd0);
   const Eigen::VectorXd q_s = scenario.trajectory->operating_point();
   auto gains = std::make_unique<control::Gains<double, kMaxDof>>();
   std::vector<double> work(static_cast<std::size_t>(n) * n);
@@ -89,8 +119,39 @@ ControllerSetup controller_setup(const ResolvedModel& model,
   return c;
 }
 
-/// Sets `setup` on a control::Control bound to `controller_model` (init, limits, gains, EKF
-/// covariances). Returns false if the controller cannot be set up (too many joints).
+/// Sets the setup's covariances (and components) on the filter. False if the filter refuses
+/// them (a covariance coupling two components, a non-diagonal R: controller_setup prevents
+/// both).
+template <typename T, int MaxDof>
+bool configure_filter(control::Ekf<T, MaxDof>& ekf, const ControllerSetup& setup) {
+  using RowMajor = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  if (!ekf.set_coupling(setup.coupling.data())) return false;
+  RowMajor buffer;
+  buffer = setup.Q.cast<T>();
+  bool ok = ekf.set_process_noise(buffer.data());
+  buffer = setup.P0.cast<T>();
+  ok = ekf.set_initial_covariance(buffer.data()) && ok;
+  buffer = setup.R.cast<T>();
+  return ekf.set_measurement_noise(buffer.data()) && ok;
+}
+
+/// The same for the dense filter of the first version (W = I, V = I: folded into Q and R).
+template <typename T, int MaxDof>
+bool configure_filter(control::DenseEkf<T, MaxDof>& ekf, const ControllerSetup& setup) {
+  using RowMajor = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  RowMajor buffer;
+  buffer = setup.Q.cast<T>();
+  ekf.set_process_noise(buffer.data());
+  buffer = setup.P0.cast<T>();
+  ekf.set_initial_covariance(buffer.data());
+  buffer = setup.R.cast<T>();
+  ekf.set_measurement_noise(buffer.data());
+  return true;
+}
+
+/// Sets `setup` on a control::Control bound to `controller_model` (init, limits, the initial
+/// state, gains, EKF covariances). Returns false if the controller cannot be set up (too many
+/// joints).
 template <typename ControlType, typename ControllerModel>
 bool configure_controller(ControlType& controller, const ControllerModel& controller_model,
                           const ControllerSetup& setup) {
@@ -103,6 +164,10 @@ bool configure_controller(ControlType& controller, const ControllerModel& contro
                                             upper = setup.upper.cast<T>(),
                                             effort = setup.effort.cast<T>();
   controller.set_limits(lower.data(), upper.data(), effort.data());
+  if (setup.q0.size() == n && setup.qd0.size() == n) {
+    const Eigen::Matrix<T, Eigen::Dynamic, 1> q0 = setup.q0.cast<T>(), qd0 = setup.qd0.cast<T>();
+    controller.set_initial_state(q0.data(), qd0.data());
+  }
   controller.strategy().set_anti_windup(setup.anti_windup);
   auto& g = controller.strategy().gains();
   Eigen::Map<RowMajor>(g.Kp.data(), n, n) = setup.Kp.cast<T>();
@@ -110,19 +175,7 @@ bool configure_controller(ControlType& controller, const ControllerModel& contro
   Eigen::Map<RowMajor>(g.Ki.data(), n, n) = setup.Ki.cast<T>();
   Eigen::Map<RowMajor>(g.K.data(), n, 2 * n) = setup.K.cast<T>();
   Eigen::Map<Eigen::Matrix<T, Eigen::Dynamic, 1>>(g.u_s.data(), n) = setup.u_s.cast<T>();
-  if (setup.estimator == control::kEkfEstimator) {
-    RowMajor buffer;
-    buffer = setup.Q.cast<T>();
-    controller.ekf().set_process_noise(buffer.data());
-    buffer = setup.W.cast<T>();
-    controller.ekf().set_process_noise_input(buffer.data());
-    buffer = setup.P0.cast<T>();
-    controller.ekf().set_initial_covariance(buffer.data());
-    buffer = setup.R.cast<T>();
-    controller.ekf().set_measurement_noise(buffer.data());
-    buffer = setup.V.cast<T>();
-    controller.ekf().set_measurement_noise_input(buffer.data());
-  }
+  if (setup.estimator == control::kEkfEstimator) return configure_filter(controller.ekf(), setup);
   return true;
 }
 }  // namespace mbgen::sim

@@ -27,9 +27,14 @@ constexpr double kMaxRecordedValues = 4e6;
 
 enum class Controller { OpenLoop, Pd, PdGravity, AugmentedPd, Pid, ComputedTorque, Local };
 enum class Estimator { None, Ekf };
+/// Where the EKF's covariances come from (docs/control.md): `Sensor`, R from the sensor's noise
+/// variance and Q from the filter's bandwidth; `Original`, the original experiments' values.
+enum class EkfPreset { Sensor, Original };
 
 const char* to_string(Controller controller);   // "open-loop", "pd", ... as on the CLI
 const char* to_string(Estimator estimator);     // "none", "ekf"
+const char* to_string(EkfPreset preset);        // "sensor", "original"
+std::optional<EkfPreset> parse_ekf_preset(const std::string& name);
 std::optional<Controller> parse_controller(const std::string& name);
 std::optional<Estimator> parse_estimator(const std::string& name);
 control::StrategyKind strategy_kind(Controller controller);
@@ -56,14 +61,18 @@ struct Scenario {
   double dt = 1e-3;            // plant step (s)
   double control_dt = 1e-3;    // controller sample time (s), an integer multiple of dt
   std::vector<Disturbance> disturbances;
-  double noise_variance = 0.0;             // rad^2
+  double noise_variance = 0.0;             // rad^2: the sensors' noise (plant and EKF's R)
   std::uint64_t seed = 1;
   // Gains from the model (control/strategies.hpp default_gains) unless given (n x n each).
   double bandwidth = 20.0;     // rad/s
   double damping = 1.0;
   Eigen::MatrixXd Kp, Kd, Ki;
   bool anti_windup = true;
-  // EKF covariances (empty: the defaults of control/ekf.hpp).
+  // The EKF's covariances: from the preset (and for `Sensor` the noise variance and the
+  // filter's bandwidth, 0 for kEkfBandwidthRatio x bandwidth) unless given; W and V (identity
+  // when empty) are folded in, the filter gets W Q W^T and V R V^T.
+  EkfPreset ekf_preset = EkfPreset::Sensor;
+  double ekf_bandwidth = 0.0;  // rad/s
   Eigen::MatrixXd ekf_Q, ekf_R, ekf_W, ekf_V, ekf_P0;
   // Limits: empty vectors take the model's (software limits +-45 deg where it has none; effort
   // unlimited where it has none). Set the flags false to disable them.

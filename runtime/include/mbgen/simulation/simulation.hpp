@@ -14,6 +14,7 @@
 #include "mbgen/control/control.hpp"
 #include "mbgen/dynamics/numeric_model.hpp"
 #include "mbgen/simulation/controller_setup.hpp"
+#include "mbgen/simulation/feasibility.hpp"
 #include "mbgen/simulation/output.hpp"
 #include "mbgen/simulation/plant.hpp"
 #include "mbgen/simulation/scenario.hpp"
@@ -38,6 +39,7 @@ struct SimulationResult {
   std::optional<LocalDesign> local;                         // local stabilization's design
   std::vector<Disturbance> disturbances_applied;            // with t the sample time
   bool diverged = false;     // the plant state became non-finite; the run stopped there
+  Feasibility feasibility;   // the trajectory's torque over the run against the effort limits
   int dof() const { return static_cast<int>(q.cols()); }
   int samples() const { return static_cast<int>(t.size()); }
 };
@@ -59,6 +61,8 @@ SimulationResult simulate(const ResolvedModel& model, const ControllerModel& con
   r.lower = setup.lower;
   r.upper = setup.upper;
   r.effort = setup.effort;
+  r.feasibility = check_feasibility(model, *scenario.trajectory, setup.effort, scenario.duration,
+                                    scenario.control_dt);
 
   auto controller = std::make_unique<ControlType>();
   if (!configure_controller(*controller, controller_model, config))
@@ -75,8 +79,8 @@ SimulationResult simulate(const ResolvedModel& model, const ControllerModel& con
   r.t.reserve(static_cast<std::size_t>(rows));
 
   Eigen::VectorXd q(n), qd(n), q_d(n), qd_d(n), qdd_d(n), y(n), tau(n);
-  scenario.trajectory->initial_state(q, qd);
-  detail::apply_limits(setup.lower, setup.upper, q.data(), qd.data(), n);
+  q = config.q0;   // the plant starts where the controller's first estimate says
+  qd = config.qd0;
   std::vector<bool> applied(scenario.disturbances.size(), false);
   GaussianNoise noise(scenario.seed);
   const double sigma = std::sqrt(scenario.noise_variance);

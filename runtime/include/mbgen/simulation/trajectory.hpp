@@ -45,6 +45,15 @@ class Trajectory {
   virtual std::optional<TrajectoryTable> table() const { return std::nullopt; }
 };
 
+/// The default amplitude (rad), frequency (Hz) and phase (rad) of "step", "sine" and "gait":
+/// motions the modules' actuators can follow on the examples (docs/control.md). The sine runs
+/// at 0.25 Hz: at 1 Hz the snake5 example's first joint would need 4.1 N m of its 1.5 N m, and the
+/// feedback on noisy sensors needs the rest of its range (docs/control.md).
+struct TrajectoryDefaults {
+  double amplitude = 0.3, frequency = 1.0, phase = 0.0;
+};
+TrajectoryDefaults trajectory_defaults(const std::string& trajectory);
+
 /// q_d = amplitude for t >= t_step (0 before); the plant starts at rest at q = 0; q_s = amplitude.
 std::shared_ptr<Trajectory> step_trajectory(int n, double amplitude, double t_step = 0.0);
 /// Joint i: q_d = amplitude sin(2 pi f t - i phase), a wave from joint 0 outwards (the snake);

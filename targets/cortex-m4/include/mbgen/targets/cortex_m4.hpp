@@ -89,6 +89,7 @@ struct CortexM4Build {
   ArmToolchain toolchain;
   std::string firmware_dir, build_dir, prefix;
   std::string firmware_elf, profile_elf, replay_elf;   // replay_elf empty without replay input
+  std::string profile_dense_elf;   // profile.elf with the dense filter (control/ekf_dense.hpp)
   SectionSizes sizes;                                  // of firmware_elf
   // In firmware_elf. main's covers the whole image after start-up (the reset handler's indirect
   // calls of static constructors run before main, on a few bytes).
@@ -128,6 +129,9 @@ struct CortexM4Profile {
   long control_step_stack_bytes = -1;
 };
 CortexM4Profile profile_on_qemu(const CortexM4Build& build, int timeout_seconds = 120);
+/// The same for another profile image of the build (profile_dense_elf).
+CortexM4Profile profile_image_on_qemu(const ArmToolchain& toolchain, const std::string& elf,
+                                      int timeout_seconds = 120);
 
 /// Writes `dir`/replay_input.h: MBGEN_REPLAY_STEPS and mbgen_replay_y[steps][MBGEN_FW_DOF], the
 /// measured hinge angles per sample, printed with 17 significant digits (the compiler rounds them
