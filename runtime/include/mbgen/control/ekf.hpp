@@ -13,7 +13,8 @@
 // - With F's top half [0 I], A P A^T = P + h (FP + (FP)^T) + h^2 F P F^T needs one product
 //   Y = G P (n x 2n) and G P G^T (one triangle): about 5 n^3 multiply-adds instead of the dense
 //   16 n^3 and more of the fourth-order series.
-// - P is symmetric: every update writes the upper triangle, which is mirrored once.
+// - P is symmetric and its upper triangle is what is kept: every update writes only that, and
+//   the lower one is filled from it once per step, for the product G P's contiguous rows.
 // - Sequential scalar updates give exactly the batch Kalman update when R is diagonal, with one
 //   divide per joint: no inverse and no Cholesky factorisation of S.
 // - Joints in different components (subtrees that meet only at the fixed base) never couple
@@ -169,12 +170,11 @@ class Ekf {
   int components() const { return components_; }
   /// Entry (i, j) of P over x = [q; qd] (zero between components).
   T covariance(int i, int j) const {
-    const int a = i % n_, b = j % n_;
-    const int c = component_of_[a];
-    if (component_of_[b] != c) return T(0);
+    const int c = component_of_[i % n_];
+    if (component_of_[j % n_] != c) return T(0);
     const int k = size_[c];
-    return P_[offset_[c] + (local_[a] + (i >= n_ ? k : 0)) * 2 * k + local_[b] +
-              (j >= n_ ? k : 0)];
+    const int a = local_[i % n_] + (i >= n_ ? k : 0), b = local_[j % n_] + (j >= n_ ? k : 0);
+    return a <= b ? P_[offset_[c] + a * 2 * k + b] : P_[offset_[c] + b * 2 * k + a];
   }
 
  private:
@@ -217,42 +217,43 @@ class Ekf {
   void predict_covariance(int c, T h) {
     const int k = size_[c], w = 2 * k;
     T* P = P_ + offset_[c];
-    gather_jacobian(c);
-    multiply_by_symmetric(G_, k, w, P, Y_);   // P is whole (mirrored) here
-    vv_products(k, w);
+    const T* Q = Q_ + offset_[c];
+    const T* G = jacobian_rows(c);
+    mirror_upper(P, w);   // the products below read whole rows of P
+    multiply_by_symmetric(G, k, w, P, Y_);
+    vv_products(G, k, w);
     const T h2 = h * h;
     for (int a = 0; a < k; ++a) {
       T* pa = P + a * w;
+      const T* qa = Q + a * w;
       const T* pva = P + (k + a) * w;
       for (int b = a; b < k; ++b)
-        pa[b] += h * (pa[k + b] + P[b * w + k + a]) + h2 * pva[k + b];
+        pa[b] += h * (pa[k + b] + P[b * w + k + a]) + h2 * pva[k + b] + qa[b];
     }
     for (int a = 0; a < k; ++a) {
       T* pa = P + a * w;
+      const T* qa = Q + a * w;
       const T* pva = P + (k + a) * w;
       for (int b = 0; b < k; ++b) {
         const T* yb = Y_ + b * w;
-        pa[k + b] += h * (pva[k + b] + yb[a]) + h2 * yb[k + a];
+        pa[k + b] += h * (pva[k + b] + yb[a]) + h2 * yb[k + a] + qa[k + b];
       }
     }
     for (int a = 0; a < k; ++a) {
       T* pva = P + (k + a) * w;
+      const T* qva = Q + (k + a) * w;
       const T* ya = Y_ + a * w;
       const T* da = D_ + a * k;
-      for (int b = a; b < k; ++b) pva[k + b] += h * (ya[k + b] + Y_[b * w + k + a]) + h2 * da[b];
+      for (int b = a; b < k; ++b)
+        pva[k + b] += h * (ya[k + b] + Y_[b * w + k + a]) + h2 * da[b] + qva[k + b];
     }
-    const T* Q = Q_ + offset_[c];
-    for (int a = 0; a < w; ++a) {
-      T* pa = P + a * w;
-      const T* qa = Q + a * w;
-      for (int b = a; b < w; ++b) pa[b] += qa[b];
-    }
-    mirror_upper(P, w);
   }
 
-  // G = component c's rows of dqdd/dq and dqdd/dqd (F's bottom half), its own columns only.
-  void gather_jacobian(int c) {
+  // G: component c's rows of dqdd/dq and dqdd/dqd (F's bottom half), its own columns only; F's
+  // rows themselves when the component is every joint.
+  const T* jacobian_rows(int c) {
     const int k = size_[c], w = 2 * k, m = 2 * n_;
+    if (k == n_) return F_ + n_ * m;
     const int* joints = joints_ + start_[c];
     for (int i = 0; i < k; ++i) {
       const T* row = F_ + (n_ + joints[i]) * m;
@@ -262,10 +263,11 @@ class Ekf {
         g[k + j] = row[n_ + joints[j]];
       }
     }
+    return G_;
   }
 
   // D = Y G^T (k x k), the upper triangle: two rows of each at a time.
-  void vv_products(int k, int w) {
+  void vv_products(const T* G, int k, int w) {
     if (k > MaxDof) return;   // never (set_coupling): tells the compiler D_ is large enough
     int a = 0;
     for (; a + 2 <= k; a += 2) {
@@ -273,58 +275,72 @@ class Ekf {
       int b = a;
       for (; b + 2 <= k; b += 2) {
         T s[4];
-        dot_2x2(y, y + w, G_ + b * w, G_ + (b + 1) * w, w, s);
+        dot_2x2(y, y + w, G + b * w, G + (b + 1) * w, w, s);
         D_[a * k + b] = s[0];
         D_[a * k + b + 1] = s[1];
         D_[(a + 1) * k + b] = s[2];   // (a + 1, a) when b == a: below the diagonal, unused
         D_[(a + 1) * k + b + 1] = s[3];
       }
       for (; b < k; ++b) {
-        D_[a * k + b] = dot(y, G_ + b * w, w);
-        D_[(a + 1) * k + b] = dot(y + w, G_ + b * w, w);
+        D_[a * k + b] = dot(y, G + b * w, w);
+        D_[(a + 1) * k + b] = dot(y + w, G + b * w, w);
       }
     }
     for (; a < k; ++a)
-      for (int b = a; b < k; ++b) D_[a * k + b] = dot(Y_ + a * w, G_ + b * w, w);
+      for (int b = a; b < k; ++b) D_[a * k + b] = dot(Y_ + a * w, G + b * w, w);
   }
 
-  // The k scalar updates of component c: P -= g c^T with c = P e_i, g = c / (c_i + r_i), on
-  // the upper triangle two rows at a time (they share the loads of c). P is whole (mirrored)
-  // before and after.
+  // Column i of component c's P from its upper triangle.
+  void column(const T* P, int w, int i, T* col) const {
+    for (int a = 0; a < i; ++a) col[a] = P[a * w + i];
+    for (int a = i; a < w; ++a) col[a] = P[i * w + a];
+  }
+
+  // The k scalar updates of component c, two at a time: after the update with joint i
+  // (P' = P - c c^T / s, s = c_i + r_i, c = P e_i), joint j's column is d' = d - c c_j / s,
+  // so both together are the one rank-2 update P - c c^T / s - d' d'^T / s', which reads and
+  // writes P once (upper triangle).
   bool correct_component(int c, const T* y) {
     const int k = size_[c], w = 2 * k;
     T* P = P_ + offset_[c];
     const int* index = state_index_ + 2 * start_[c];   // local -> index in x
     bool ok = true;
-    T col[2 * MaxDof], g[2 * MaxDof];
-    for (int i = 0; i < k; ++i) {
-      // Column i of P from its upper triangle (rows below i were updated in the upper only).
-      for (int a = 0; a < i; ++a) col[a] = P[a * w + i];
-      for (int a = i; a < w; ++a) col[a] = P[i * w + a];
-      const T s = col[i] + r_[index[i]];
-      if (!(s > T(0))) {
+    T u[2 * MaxDof], v[2 * MaxDof], gu[2 * MaxDof], gv[2 * MaxDof];
+    for (int i = 0; i < k; i += 2) {
+      const bool pair = i + 1 < k;
+      column(P, w, i, u);
+      T su = u[i] + r_[index[i]];
+      if (!(su > T(0))) {   // skip this joint's update
         ok = false;
-        continue;
+        for (int a = 0; a < w; ++a) u[a] = gu[a] = T(0);
+        su = T(1);
       }
-      const T inverse = T(1) / s;
-      const T innovation = y[index[i]] - x_[index[i]];
-      for (int a = 0; a < w; ++a) {
-        g[a] = col[a] * inverse;
-        x_[index[a]] += g[a] * innovation;
-      }
-      for (int a = 0; a < w; a += 2) {   // w is even
-        T* p0 = P + a * w;
-        T* p1 = p0 + w;
-        const T g0 = g[a], g1 = g[a + 1];
-        p0[a] -= g0 * col[a];
-        for (int b = a + 1; b < w; ++b) {
-          const T cb = col[b];
-          p0[b] -= g0 * cb;
-          p1[b] -= g1 * cb;
+      const T iu = T(1) / su;
+      const T nu = y[index[i]] - x_[index[i]];
+      T nv = T(0), iv = T(0);
+      if (pair) {
+        column(P, w, i + 1, v);
+        const T f = u[i + 1] * iu;
+        for (int a = 0; a < w; ++a) v[a] -= u[a] * f;
+        const T sv = v[i + 1] + r_[index[i + 1]];
+        if (sv > T(0)) {
+          iv = T(1) / sv;
+          nv = y[index[i + 1]] - (x_[index[i + 1]] + f * nu);
+        } else {
+          ok = false;
         }
       }
+      for (int a = 0; a < w; ++a) {
+        gu[a] = u[a] * iu;
+        gv[a] = pair ? v[a] * iv : T(0);
+        x_[index[a]] += gu[a] * nu + gv[a] * nv;
+      }
+      if (pair) {
+        rank2_downdate_upper(P, w, u, gu, v, gv);
+      } else {
+        rank1_downdate_upper(P, w, u, gu);
+      }
     }
-    mirror_upper(P, w);
     return ok;
   }
 

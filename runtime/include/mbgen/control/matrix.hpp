@@ -233,20 +233,74 @@ T dot(const T* a, const T* b, int n) {
 
 /// The four dot products of a0, a1 with b0, b1 over n entries, s = {a0.b0, a0.b1, a1.b0,
 /// a1.b1}: four loads feed four multiply-adds, where one product at a time loads twice as much.
+/// Two entries per pass and one loop branch (a small core's compiler, at -Os, does not unroll).
 template <typename T>
 void dot_2x2(const T* a0, const T* a1, const T* b0, const T* b1, int n, T* s) {
   T s00 = 0, s01 = 0, s10 = 0, s11 = 0;
-  for (int k = 0; k < n; ++k) {
-    const T x0 = a0[k], x1 = a1[k], y0 = b0[k], y1 = b1[k];
+  for (int pairs = n / 2; pairs > 0; --pairs) {
+    const T x0 = a0[0], x1 = a1[0], y0 = b0[0], y1 = b1[0];
+    const T u0 = a0[1], u1 = a1[1], v0 = b0[1], v1 = b1[1];
     s00 += x0 * y0;
     s01 += x0 * y1;
     s10 += x1 * y0;
     s11 += x1 * y1;
+    s00 += u0 * v0;
+    s01 += u0 * v1;
+    s10 += u1 * v0;
+    s11 += u1 * v1;
+    a0 += 2;
+    a1 += 2;
+    b0 += 2;
+    b1 += 2;
+  }
+  if (n % 2) {
+    s00 += a0[0] * b0[0];
+    s01 += a0[0] * b1[0];
+    s10 += a1[0] * b0[0];
+    s11 += a1[0] * b1[0];
   }
   s[0] = s00;
   s[1] = s01;
   s[2] = s10;
   s[3] = s11;
+}
+
+/// The upper triangle of the w x w row-major P minus g u^T + h v^T (the caller knows the
+/// difference to be symmetric: two of the EKF's scalar updates at once), two rows at a time so
+/// that they share the loads of u and v.
+template <typename T>
+void rank2_downdate_upper(T* P, int w, const T* u, const T* g, const T* v, const T* h) {
+  int a = 0;
+  for (; a + 2 <= w; a += 2) {
+    T* p0 = P + a * w;
+    T* p1 = p0 + w;
+    const T g0 = g[a], h0 = h[a], g1 = g[a + 1], h1 = h[a + 1];
+    p0[a] -= g0 * u[a] + h0 * v[a];
+    for (int b = a + 1; b < w; ++b) {
+      const T ub = u[b], vb = v[b];
+      p0[b] -= g0 * ub + h0 * vb;
+      p1[b] -= g1 * ub + h1 * vb;
+    }
+  }
+  if (a < w) P[a * w + a] -= g[a] * u[a] + h[a] * v[a];
+}
+
+/// The upper triangle of P minus g u^T (one scalar update), two rows at a time.
+template <typename T>
+void rank1_downdate_upper(T* P, int w, const T* u, const T* g) {
+  int a = 0;
+  for (; a + 2 <= w; a += 2) {
+    T* p0 = P + a * w;
+    T* p1 = p0 + w;
+    const T g0 = g[a], g1 = g[a + 1];
+    p0[a] -= g0 * u[a];
+    for (int b = a + 1; b < w; ++b) {
+      const T ub = u[b];
+      p0[b] -= g0 * ub;
+      p1[b] -= g1 * ub;
+    }
+  }
+  if (a < w) P[a * w + a] -= g[a] * u[a];
 }
 
 #if defined(MBGEN_BLACKFIN_DSP)

@@ -97,18 +97,16 @@ void computed_torque_feedforward(int n, const T* M, const T* C, const T* N, cons
   }
 }
 
-/// Computed torque, feedback part: M(q) (Kd e' + Kp e).
+/// Computed torque, feedback part: M(q) (Kd e' + Kp e), each entry of the bracket formed once
+/// and spread over its column of M (the sums run in the same order as M's rows times it).
 template <typename T>
 void computed_torque_feedback(int n, const T* M, const T* Kp, const T* Kd, const T* e,
                               const T* ed, T* tau) {
-  for (int i = 0; i < n; ++i) {
-    T s = 0;
-    for (int j = 0; j < n; ++j) {
-      T a = 0;   // (Kd e' + Kp e)_j
-      for (int k = 0; k < n; ++k) a += Kd[j * n + k] * ed[k] + Kp[j * n + k] * e[k];
-      s += M[i * n + j] * a;
-    }
-    tau[i] = s;
+  for (int i = 0; i < n; ++i) tau[i] = 0;
+  for (int j = 0; j < n; ++j) {
+    T a = 0;   // (Kd e' + Kp e)_j
+    for (int k = 0; k < n; ++k) a += Kd[j * n + k] * ed[k] + Kp[j * n + k] * e[k];
+    for (int i = 0; i < n; ++i) tau[i] += M[i * n + j] * a;
   }
 }
 
