@@ -38,6 +38,12 @@ function(mbgen_m4_image target output_name libraries)
                         LINK_DEPENDS ${MBGEN_LINKER_SCRIPT} LINKER_LANGUAGE C)
 endfunction()
 
+# The control step's C++ (the filter's and the control law's loops over matrices) at -O3, the
+# rest at the toolchain's -Os: -Os lays those loops out with two branches per pass and reloads
+# their bounds from the stack; -O3 takes the 12-joint step from about 187 000 to 166 000 weighted
+# cycles (docs/targets.md). The generated model is straight-line code and stays at -Os.
+target_compile_options(mbgen_firmware PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-O3>)
+
 mbgen_m4_image(${MBGEN_PREFIX}_firmware ${MBGEN_PREFIX}_firmware mbgen_firmware
                ${MBGEN_BOARD_DIR}/firmware_main.c)
 

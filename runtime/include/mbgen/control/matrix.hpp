@@ -233,31 +233,38 @@ T dot(const T* a, const T* b, int n) {
 
 /// The four dot products of a0, a1 with b0, b1 over n entries, s = {a0.b0, a0.b1, a1.b0,
 /// a1.b1}: four loads feed four multiply-adds, where one product at a time loads twice as much.
-/// Two entries per pass and one loop branch (a small core's compiler, at -Os, does not unroll).
+/// Four entries per pass, written out (a small core's compiler does not unroll), in the order
+/// of the plain loop.
 template <typename T>
 void dot_2x2(const T* a0, const T* a1, const T* b0, const T* b1, int n, T* s) {
   T s00 = 0, s01 = 0, s10 = 0, s11 = 0;
-  for (int pairs = n / 2; pairs > 0; --pairs) {
-    const T x0 = a0[0], x1 = a1[0], y0 = b0[0], y1 = b1[0];
-    const T u0 = a0[1], u1 = a1[1], v0 = b0[1], v1 = b1[1];
-    s00 += x0 * y0;
-    s01 += x0 * y1;
-    s10 += x1 * y0;
-    s11 += x1 * y1;
-    s00 += u0 * v0;
-    s01 += u0 * v1;
-    s10 += u1 * v0;
-    s11 += u1 * v1;
-    a0 += 2;
-    a1 += 2;
-    b0 += 2;
-    b1 += 2;
-  }
-  if (n % 2) {
+  for (int quads = n / 4; quads > 0; --quads) {
     s00 += a0[0] * b0[0];
     s01 += a0[0] * b1[0];
     s10 += a1[0] * b0[0];
     s11 += a1[0] * b1[0];
+    s00 += a0[1] * b0[1];
+    s01 += a0[1] * b1[1];
+    s10 += a1[1] * b0[1];
+    s11 += a1[1] * b1[1];
+    s00 += a0[2] * b0[2];
+    s01 += a0[2] * b1[2];
+    s10 += a1[2] * b0[2];
+    s11 += a1[2] * b1[2];
+    s00 += a0[3] * b0[3];
+    s01 += a0[3] * b1[3];
+    s10 += a1[3] * b0[3];
+    s11 += a1[3] * b1[3];
+    a0 += 4;
+    a1 += 4;
+    b0 += 4;
+    b1 += 4;
+  }
+  for (int k = 0; k < n % 4; ++k) {
+    s00 += a0[k] * b0[k];
+    s01 += a0[k] * b1[k];
+    s10 += a1[k] * b0[k];
+    s11 += a1[k] * b1[k];
   }
   s[0] = s00;
   s[1] = s01;
