@@ -2,6 +2,7 @@
 // derived by hand, the counting model's charges against the generator's, the EKF's n^3 term
 // against its hand-derived coefficient, and the command's JSON and text.
 #include "mbgen/control/control.hpp"
+#include "mbgen/control/ekf_dense.hpp"
 #include "mbgen/targets/cortex_m4.hpp"
 #include "mbgen/generator/emit.hpp"
 #include "mbgen/profile/op_counting.hpp"
@@ -202,7 +203,10 @@ long predict_multiplies(int n) {
                         "state_jacobians", "dynamics_terms", "inverse_dynamics"})
     free[f] = {};
   const CountingModel<mbgen::NumericModel> counting(numeric, n, free);
-  using Control = mbgen::control::Control<CountingModel<mbgen::NumericModel>, 8, CountingScalar>;
+  // The dense filter of the first version (control/ekf_dense.hpp), for which the cubic below was
+  // derived.
+  using Control = mbgen::control::Control<CountingModel<mbgen::NumericModel>, 8, CountingScalar,
+                                          mbgen::control::DenseEkf<CountingScalar, 8>>;
   auto c = std::make_unique<Control>();
   EXPECT_TRUE(c->init(counting, mbgen::control::kComputedTorque, mbgen::control::kEkfEstimator,
                       CountingScalar(1e-3)));
@@ -263,7 +267,9 @@ TEST(ProfileCommand, JsonHasTheRequiredNamesInOrderAndEveryRequiredKey) {
   EXPECT_EQ(r.out.find_first_not_of(" \n{"), topology_at);
   const std::vector<std::string> names = {"mass_matrix", "bias", "coriolis",
                                           "inverse_dynamics_derivatives", "forward_dynamics",
-                                          "ekf_predict", "ekf_correct", "control_step"};
+                                          "ekf_predict", "ekf_correct", "control_step",
+                                          "ekf_predict_dense", "ekf_correct_dense",
+                                          "control_step_dense"};
   ASSERT_EQ(j.at("functions").size(), names.size());
   for (std::size_t i = 0; i < names.size(); ++i) {
     const json& f = j.at("functions").at(i);
@@ -326,10 +332,23 @@ TEST(ProfileCommand, GeneratedFunctionsOpsAreTheGeneratorsAndCyclesAreOpsTimesTh
     const json& bops = f.at("blackfin_ops");
     // Loop code: the counted functions, not the generated straight-line ones.
     const bool loop = f.at("loop_code").get<bool>();
-    EXPECT_EQ(loop, name == "ekf_predict" || name == "ekf_correct" || name == "control_step");
+    EXPECT_EQ(loop, name.rfind("ekf_", 0) == 0 || name.rfind("control_step", 0) == 0) << name;
     EXPECT_EQ(f.at("blackfin_cycles").get<double>(),
               cycles(bops, bt, bops.at("compare"), bops.at("neg"), loop))
         << name;
+    // The Blackfin range: the mul and div within 15 %, the reasoned figures from 0.7 to
+    // 1.4 times, the loop allowance 1 to 4 (docs/profile.md), written out here.
+    const json low = {{"add", 56.0},      {"mul", 59.5}, {"div", 212.5}, {"trig", 875.0},
+                      {"sqrt", 245.0},    {"compare", 14.0}, {"neg", 2.0}, {"memory", 0.0},
+                      {"loop", 1.0}};
+    const json high = {{"add", 112.0},    {"mul", 80.5}, {"div", 287.5}, {"trig", 1750.0},
+                       {"sqrt", 490.0},   {"compare", 28.0}, {"neg", 2.0}, {"memory", 0.0},
+                       {"loop", 4.0}};
+    const json& range = f.at("blackfin_cycles_range");
+    EXPECT_NEAR(range.at(0).get<double>(),
+                cycles(bops, low, bops.at("compare"), bops.at("neg"), loop), 0.5) << name;
+    EXPECT_NEAR(range.at(1).get<double>(),
+                cycles(bops, high, bops.at("compare"), bops.at("neg"), loop), 0.5) << name;
     EXPECT_EQ(f.at("cortex_m4_cycles").get<double>(),
               cycles(f.at("ops"), mt, f.at("other_ops").at("compare"),
                      f.at("other_ops").at("neg"), loop))

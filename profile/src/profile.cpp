@@ -63,6 +63,25 @@ CostTable blackfin_cost_table(Scalar scalar) {
   return t;
 }
 
+std::pair<CostTable, CostTable> blackfin_cost_range(Scalar scalar) {
+  CostTable low = blackfin_cost_table(scalar), high = low;
+  // The multiply and divide within 15 %; the reasoned figures from their shortest path
+  // (aligned operands, no renormalisation; hardware loops without overhead) to their longest.
+  const double reasoned_low = 0.7, reasoned_high = 1.4;
+  low.mul *= 0.85;
+  high.mul *= 1.15;
+  low.div *= 0.85;
+  high.div *= 1.15;
+  for (double CostTable::*figure : {&CostTable::add, &CostTable::sqrt, &CostTable::trig,
+                                    &CostTable::compare}) {
+    low.*figure *= reasoned_low;
+    high.*figure *= reasoned_high;
+  }
+  low.loop = 1;
+  high.loop = 4;
+  return {low, high};
+}
+
 CostTable cortex_m4_cost_table(Scalar scalar) {
   CostTable t;
   if (scalar == Scalar::Float) {
@@ -682,6 +701,9 @@ FunctionProfile profile_function(const std::string& name, const Profile& p, cons
   f.host_numeric_ns = host.second.ns.at(name);
   f.loop_code = is_loop_code(name);
   f.blackfin_cycles = estimated_cycles(f.blackfin_ops, p.blackfin_table, f.loop_code);
+  const auto [low, high] = blackfin_cost_range(p.scalar);
+  f.blackfin_cycles_low = std::round(estimated_cycles(f.blackfin_ops, low, f.loop_code));
+  f.blackfin_cycles_high = std::round(estimated_cycles(f.blackfin_ops, high, f.loop_code));
   f.cortex_m4_table_cycles = estimated_cycles(f.ops, p.cortex_m4_table, f.loop_code);
   f.cortex_m4_cycles = f.cortex_m4_table_cycles;
   if (qemu.ok) {
@@ -717,6 +739,14 @@ void add_goals(Profile& p, const ProfileOptions& options) {
   p.goals.push_back(verdict("blackfin", "Blackfin BF561", kBlackfinGoalHz, options.blackfin_mhz,
                             step.blackfin_cycles, predict.blackfin_cycles,
                             correct.blackfin_cycles, ekf));
+  GoalVerdict& blackfin = p.goals.back();
+  blackfin.text += fmt::format(" [the cost table's range: {:.0f} to {:.0f} cycles, {:.0f} to "
+                               "{:.0f} % of the sample]",
+                               step.blackfin_cycles_low, step.blackfin_cycles_high,
+                               100.0 * step.blackfin_cycles_low * kBlackfinGoalHz /
+                                   (options.blackfin_mhz * 1e6),
+                               100.0 * step.blackfin_cycles_high * kBlackfinGoalHz /
+                                   (options.blackfin_mhz * 1e6));
 }
 
 }  // namespace
@@ -769,6 +799,8 @@ std::string profile_json(const Profile& p) {
         num(f.host_numeric_ns), num(f.blackfin_cycles), num(f.cortex_m4_cycles), f.ops.compare,
         f.ops.neg, ops_json(f.blackfin_ops, true), num(f.blackfin_hz), num(f.cortex_m4_hz),
         json_string(f.cortex_m4_source), f.loop_code ? "true" : "false");
+    s += fmt::format(", \"blackfin_cycles_range\": [{}, {}]", num(f.blackfin_cycles_low),
+                     num(f.blackfin_cycles_high));
     s += fmt::format(", \"cortex_m4_cost_table_cycles\": {}", num(f.cortex_m4_table_cycles));
     if (f.cortex_m4_instructions >= 0)
       s += fmt::format(", \"cortex_m4_instructions\": {}", f.cortex_m4_instructions);

@@ -39,6 +39,9 @@ struct CostTable {
 
 /// The Blackfin BF561 (no FPU: every float operation is a call into the emulation library).
 CostTable blackfin_cost_table(Scalar scalar);
+/// The table's uncertainty: the lowest and the highest figure each cost may plausibly take
+/// (docs/profile.md gives the reasons); the central table is blackfin_cost_table.
+std::pair<CostTable, CostTable> blackfin_cost_range(Scalar scalar);
 /// The Cortex-M4F (single-precision FPU; double is emulated in software).
 CostTable cortex_m4_cost_table(Scalar scalar);
 /// Sum over operations of count x cost, plus the memory allowance per arithmetic operation,
@@ -77,6 +80,7 @@ struct FunctionProfile {
   OperationTally blackfin_ops;     // Blackfin target: DSP library products, Cholesky solves
   double host_generated_ns = 0, host_numeric_ns = 0;
   double blackfin_cycles = 0, cortex_m4_cycles = 0;
+  double blackfin_cycles_low = 0, blackfin_cycles_high = 0;   // blackfin_cost_range's tables
   std::string cortex_m4_source;    // "qemu" or "cost-table"
   long cortex_m4_instructions = -1;   // QEMU's count, when cortex_m4_source == "qemu"
   // From QEMU's trace (cortex_m4_source == "qemu"): the instructions it saw, their cycles by
