@@ -127,6 +127,7 @@ int run_simulate(const SimulateOptions& o) {
     result = run_scenario(model, numeric, s);
   }
   const sim::Metrics metrics = sim::compute_metrics(result, s);
+  std::cerr << sim::feasibility_warning(result.feasibility, model);
 
   write_outputs(o, result, fmt::format("{}: {}, estimator {}, {} trajectory", model.name,
                                         so.controller, so.estimator, so.trajectory));

@@ -20,6 +20,7 @@
 #include "mbgen/simulation/simulation.hpp"
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -38,13 +39,18 @@ struct CostTable {
 
 /// The Blackfin BF561 (no FPU: every float operation is a call into the emulation library).
 CostTable blackfin_cost_table(Scalar scalar);
+/// The table's uncertainty: the lowest and the highest figure each cost may plausibly take
+/// (docs/profile.md gives the reasons); the central table is blackfin_cost_table.
+std::pair<CostTable, CostTable> blackfin_cost_range(Scalar scalar);
 /// The Cortex-M4F (single-precision FPU; double is emulated in software).
 CostTable cortex_m4_cost_table(Scalar scalar);
 /// Sum over operations of count x cost, plus the memory allowance per arithmetic operation,
 /// plus the loop allowance per arithmetic operation if `loop_code`.
 double estimated_cycles(const OperationTally& ops, const CostTable& table, bool loop_code);
 
-/// The eight profiled functions, in report order.
+/// The profiled functions, in report order: the five generated ones, the EKF's prediction and
+/// correction and the control step, then the same three with the dense filter of the first
+/// version (control/ekf_dense.hpp), for comparison.
 const std::vector<std::string>& profiled_function_names();
 
 enum class EmulatorUse { Auto, Off, Required };
@@ -60,6 +66,8 @@ struct ProfileOptions {
   control::EstimatorKind estimator = control::kEkfEstimator;
   double control_dt = 1e-3;          // s, the EKF's prediction step
   double bandwidth = 20.0, damping = 1.0;   // default gains (control/strategies.hpp)
+  double noise_variance = 0.0;       // the sensors' (rad^2): the EKF's R, sensor preset
+  sim::EkfPreset ekf_preset = sim::EkfPreset::Sensor;
   std::uint64_t seed = 1;            // the profiled state
   std::string compile_cache_dir;     // CompiledModel's cache (empty: its default)
   std::string work_dir;              // the QEMU build's folder (empty: a temporary one)
@@ -72,8 +80,15 @@ struct FunctionProfile {
   OperationTally blackfin_ops;     // Blackfin target: DSP library products, Cholesky solves
   double host_generated_ns = 0, host_numeric_ns = 0;
   double blackfin_cycles = 0, cortex_m4_cycles = 0;
+  double blackfin_cycles_low = 0, blackfin_cycles_high = 0;   // blackfin_cost_range's tables
   std::string cortex_m4_source;    // "qemu" or "cost-table"
   long cortex_m4_instructions = -1;   // QEMU's count, when cortex_m4_source == "qemu"
+  // From QEMU's trace (cortex_m4_source == "qemu"): the instructions it saw, their cycles by
+  // the Cortex-M4 TRM (cortex_m4_cycles, with the range of the manual's figures), the mix.
+  long cortex_m4_trace_instructions = -1;
+  double cortex_m4_cycles_low = 0, cortex_m4_cycles_high = 0;
+  std::map<std::string, long> cortex_m4_mix;
+  long cortex_m4_taken_branches = 0;
   double cortex_m4_table_cycles = 0;  // the cost table's estimate, for comparison
   // QEMU's count for the numeric fallback's function of the same name (the firmware folder's
   // mbgen_numeric.h at the same state); -1 without QEMU and for the EKF and the control step,
@@ -113,6 +128,12 @@ struct Profile {
   std::string emulator_note;       // why the cost table was used, or the QEMU run's facts
   std::vector<FunctionProfile> functions;   // profiled_function_names() order
   std::vector<GoalVerdict> goals;           // cortex_m4, blackfin
+  // The profiled trajectory (the gait, else the sine) against the effort limits
+  // (simulation/feasibility.hpp): per joint, and the warning lines if it is not feasible.
+  std::string trajectory;
+  std::vector<double> required_torque, effort;
+  bool feasible = true;
+  std::string feasibility_warning;
 };
 
 /// Thrown when --emulator was asked for and the toolchain or QEMU cannot be used.

@@ -90,6 +90,7 @@ struct CortexM4Build {
   std::string firmware_dir, build_dir, prefix;
   std::string firmware_elf, profile_elf, replay_elf;   // replay_elf empty without replay input
   std::string numeric_check_elf;                       // the numeric fallback at a fixed state
+  std::string profile_dense_elf;   // profile.elf with the dense filter (control/ekf_dense.hpp)
   SectionSizes sizes;                                  // of firmware_elf
   // In firmware_elf. main's covers the whole image after start-up (the reset handler's indirect
   // calls of static constructors run before main, on a few bytes).
@@ -133,6 +134,9 @@ struct CortexM4Profile {
   long control_step_stack_bytes = -1;
 };
 CortexM4Profile profile_on_qemu(const CortexM4Build& build, int timeout_seconds = 120);
+/// The same for another profile image of the build (profile_dense_elf).
+CortexM4Profile profile_image_on_qemu(const ArmToolchain& toolchain, const std::string& elf,
+                                      int timeout_seconds = 120);
 
 /// What a numeric_check.elf (CortexM4Build::numeric_check_elf) printed: per result (mass_matrix, bias, inverse_dynamics,
 /// forward_dynamics, coriolis, dtau_dq, dtau_dqd) its entries, exactly (read from their bits).
