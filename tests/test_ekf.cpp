@@ -7,6 +7,8 @@
 #include "mbgen/control/ekf.hpp"
 #include "mbgen/control/ekf_dense.hpp"
 #include "mbgen/dynamics/numeric_model.hpp"
+#include "mbgen/plant/gaussian_noise.hpp"
+#include "mbgen/plant/rk4.hpp"
 #include "mbgen/simulation/simulation.hpp"
 #include "mbgen/topology/model_io.hpp"
 
@@ -25,6 +27,15 @@ namespace {
 
 constexpr int kCap = 12;
 using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// One step of the simulator's integrator (plant/rk4.hpp) on the numeric plant.
+void rk4_step(const mbgen::NumericModel& model, double h, const double* tau, Eigen::VectorXd& q,
+              Eigen::VectorXd& qd) {
+  const auto forward_dynamics = [&model](const double* a, const double* b, const double* u,
+                                         double* qdd) { model.forward_dynamics(a, b, u, qdd); };
+  mbgen::plant::rk4_step<mbgen::sim::kMaxDof>(forward_dynamics, static_cast<int>(q.size()), h,
+                                              tau, q.data(), qd.data());
+}
 
 ResolvedModel example(const std::string& name) {
   return load_model_file(std::string(MBGEN_SOURCE_DIR) + "/examples/topologies/" + name);
@@ -79,7 +90,7 @@ TEST(EkfTest, PredictionIsRk4AndFirstOrderCovariancePropagation) {
   for (const char* file : {"pendulum2.json", "snake5.json", "quadruped.json"}) {
     const ResolvedModel resolved = example(file);
     const NumericModel model(resolved);
-    const int n = resolved.dof(), m = 2 * n;
+    const int n = resolved.nv(), m = 2 * n;
     const std::vector<int> component = sim::topology_coupling(resolved);
     std::mt19937 rng(5);
     const Eigen::VectorXd q = random_vector(rng, n, 0.5), qd = random_vector(rng, n, 1.5),
@@ -114,7 +125,7 @@ TEST(EkfTest, PredictionIsRk4AndFirstOrderCovariancePropagation) {
 
 TEST(EkfTest, ScalarUpdatesAreTheBatchKalmanUpdate) {
   const ResolvedModel resolved = example("quadruped.json");
-  const int n = resolved.dof(), m = 2 * n;
+  const int n = resolved.nv(), m = 2 * n;
   const std::vector<int> component = sim::topology_coupling(resolved);
   std::mt19937 rng(8);
   const Eigen::MatrixXd P0 = block_covariance(rng, component);
@@ -201,7 +212,7 @@ double velocity_error(const ResolvedModel& model, const sim::Scenario& s, int or
     c->ekf().set_series_order(order);
   const int n = setup.n;
   Eigen::VectorXd q = setup.q0, qd = setup.qd0, q_d(n), qd_d(n), qdd_d(n), y(n), tau(n);
-  sim::GaussianNoise noise(s.seed);
+  plant::GaussianNoise noise(s.seed);
   const long steps = std::lround(s.duration / s.control_dt);
   double sum = 0.0;
   for (long k = 0; k <= steps; ++k) {
@@ -209,7 +220,7 @@ double velocity_error(const ResolvedModel& model, const sim::Scenario& s, int or
     for (int i = 0; i < n; ++i) y(i) = q(i) + std::sqrt(s.noise_variance) * noise.next();
     c->step(q_d.data(), qd_d.data(), qdd_d.data(), y.data(), tau.data());
     sum += (Eigen::Map<const Eigen::VectorXd>(c->qd(), n) - qd).squaredNorm();
-    sim::detail::rk4_step(numeric, s.control_dt, tau.data(), q, qd);
+    rk4_step(numeric, s.control_dt, tau.data(), q, qd);
   }
   return std::sqrt(sum / (n * (steps + 1)));
 }
@@ -314,7 +325,7 @@ TEST(EkfTest, CovarianceStaysPositiveDefiniteOverAMillionFloatSteps) {
     auto c = std::make_unique<control::Control<FloatModel, 2, float>>();
     ASSERT_TRUE(sim::configure_controller(*c, model, setup));
     Eigen::VectorXd q = setup.q0, qd = setup.qd0;
-    sim::GaussianNoise gauss(1);
+    plant::GaussianNoise gauss(1);
     float q_d[2], qd_d[2], qdd_d[2], y[2], tau[2];
     double worst_error = 0.0;
     for (long k = 0; k < 1000000; ++k) {
@@ -328,7 +339,7 @@ TEST(EkfTest, CovarianceStaysPositiveDefiniteOverAMillionFloatSteps) {
       }
       c->step(q_d, qd_d, qdd_d, y, tau);
       const Eigen::Vector2d applied(tau[0], tau[1]);
-      sim::detail::rk4_step(numeric, 1e-3, applied.data(), q, qd);
+      rk4_step(numeric, 1e-3, applied.data(), q, qd);
       if (k > 1000) worst_error = std::max(worst_error, (q - Eigen::Vector2d(a[0], a[1])).norm());
     }
     Eigen::MatrixXd P(4, 4);

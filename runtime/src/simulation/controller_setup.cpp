@@ -1,6 +1,7 @@
 // The parts of controller_setup that do not depend on the controller's model type.
 #include "mbgen/simulation/controller_setup.hpp"
 
+#include "mbgen/plant/joint_limits.hpp"
 #include "mbgen/simulation/plant.hpp"
 
 #include <algorithm>
@@ -86,7 +87,7 @@ void override_gains(const Scenario& scenario, ControllerSetup& c) {
 void plant_initial_state(const Setup& setup, const Scenario& scenario, Eigen::VectorXd& q,
                          Eigen::VectorXd& qd) {
   scenario.trajectory->initial_state(q, qd);
-  apply_limits(setup.lower, setup.upper, q.data(), qd.data(), setup.n);
+  plant::apply_joint_limits(setup.n, setup.lower.data(), setup.upper.data(), q.data(), qd.data());
 }
 
 }  // namespace detail

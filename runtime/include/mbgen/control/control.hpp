@@ -53,7 +53,7 @@ inline bool parse_estimator(const char* name, EstimatorKind* kind) {
   return row != 0;
 }
 
-template <typename Model, int MaxDof, typename T = typename ModelScalar<Model>::type,
+template <typename Model, int MaxDof, typename T = typename Model::Scalar,
           typename Filter = Ekf<T, MaxDof> >
 class Control {
  public:
