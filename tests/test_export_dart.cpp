@@ -7,6 +7,7 @@
 #include "support/examples.hpp"
 #include "support/random_models.hpp"
 
+#include <dart/dynamics/BodyNode.hpp>
 #include <dart/dynamics/DegreeOfFreedom.hpp>
 #include <dart/dynamics/Joint.hpp>
 #include <dart/dynamics/Skeleton.hpp>
@@ -42,6 +43,15 @@ void expect_same_dynamics(const ResolvedModel& model, const std::string& label, 
     const auto* joint = skeleton->getJoint(name);
     ASSERT_NE(joint, nullptr) << label << ": no joint " << name;
     dof[static_cast<std::size_t>(i)] = joint->getDof(0)->getIndexInSkeleton();
+  }
+  // At q = 0 every body's centre of mass is where the resolved model says (a misplaced tree
+  // would keep M and the bias).
+  skeleton->setPositions(Eigen::VectorXd::Zero(n));
+  for (const ResolvedJoint& joint : model.joints) {
+    const auto* body = skeleton->getBodyNode(layout.bodies[static_cast<std::size_t>(
+        layout.body_of_joint[static_cast<std::size_t>(joint.index)])].name);
+    ASSERT_NE(body, nullptr) << label << " " << joint.name;
+    EXPECT_TRUE(testing::agree(body->getCOM(), joint.body.com, 1e-12)) << label << " " << joint.name;
   }
   const NumericModel numeric(model);
   std::mt19937 rng(seed);

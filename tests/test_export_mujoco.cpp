@@ -166,6 +166,33 @@ TEST(ExportMujocoTest, HostileNamesLoadAndAreFoundByTheirExportNames) {
   }
 }
 
+// MuJoCo's geom poses at the home pose are the modules' poses of the resolved model: the
+// dynamics tests above cannot see a misplaced organism (M and bias do not change when the
+// whole tree moves), this does. Floating, the free body starts where the file puts the base.
+TEST(ExportMujocoTest, BoxesSitWhereTheModulesAre) {
+  for (const auto& [label, model] : testing::example_models()) {
+    for (bool floating : {false, true}) {
+      ExportOptions o;
+      o.floating_base = floating;
+      const exporter::ExportLayout layout = exporter::export_layout(model, o);
+      const MjModelPtr m = load(exporter::mjcf_text(model, o), label + ".xml");
+      ASSERT_TRUE(m) << label;
+      MjDataPtr d(mj_makeData(m.get()));
+      mj_kinematics(m.get(), d.get());
+      for (std::size_t i = 0; i < model.modules.size(); ++i) {
+        const int g = mj_name2id(m.get(), mjOBJ_GEOM, layout.module_names[i].c_str());
+        ASSERT_GE(g, 0) << label << " " << layout.module_names[i];
+        const Eigen::Map<const Eigen::Vector3d> centre(d->geom_xpos + 3 * g);
+        const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->geom_xmat + 9 * g);
+        EXPECT_TRUE(agree(centre, model.modules[i].pose.topRightCorner<3, 1>(), 1e-12))
+            << label << " " << model.modules[i].id << (floating ? " floating" : " fixed");
+        EXPECT_TRUE(agree(R, model.modules[i].pose.topLeftCorner<3, 3>(), 1e-12))
+            << label << " " << model.modules[i].id << (floating ? " floating" : " fixed");
+      }
+    }
+  }
+}
+
 TEST(ExportMujocoTest, MassOfEveryMassiveBodyIsKept) {
   // The compiler's bounds (1e-12) must not touch a real body: MuJoCo's body masses are the
   // model's, body by body, found by name.

@@ -117,7 +117,8 @@ ExportLayout export_layout(const ResolvedModel& model, const ExportOptions& opti
   // Body 0, the base: named after the base module when it is part of it, else "world".
   ExportBody base;
   base.inertia = model.fixed_body;
-  if (base_module) base.origin = base_module->pose.topRightCorner<3, 1>();
+  // Fixed, body 0 is the world itself (origin 0); floating, its frame sits at the base module.
+  if (base_module && options.floating_base) base.origin = base_module->pose.topRightCorner<3, 1>();
   const bool base_module_fixed = base_module && base_module->body_joint < 0;
   layout.bodies.push_back(base);
   layout.body_of_joint.assign(static_cast<std::size_t>(n), -1);

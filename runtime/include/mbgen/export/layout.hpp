@@ -35,7 +35,9 @@ struct ExportBody {
   std::string name;              // unique, free of control characters (XML-escaped on writing)
   int joint = -1;                // the model joint it carries; -1: none (the base body)
   int parent = -1;               // index in ExportLayout::bodies; -1: the world
-  Eigen::Vector3d origin = Eigen::Vector3d::Zero();   // frame origin, world at q = 0
+  // Frame origin, world at q = 0: the joint's point; for the base the world origin (fixed),
+  // else the base module's centre (or the replaced joint's point).
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   BodyInertia inertia;           // world axes at q = 0
   std::vector<int> modules;      // the modules whose boxes it carries
 };
