@@ -46,13 +46,17 @@ void add_strategy_options(CLI::App& app, ScenarioOptions& o, const ScenarioDefau
                                                "(legged organisms)")
       ->check(CLI::IsMember({"step", "sine", "gait"}))
       ->capture_default_str();
-  for (const char* name : {"--amplitude", "--phase", "--kp", "--kd", "--ki"})
+  for (const char* name : {"--amplitude", "--phase", "--knee-offset", "--kp", "--kd", "--ki"})
     number_list_options().insert(name);
   app.add_option("--amplitude", o.amplitude, "Amplitude (rad): the step's size, the sine's "
                                              "and the gait's amplitude")
       ->capture_default_str();
   app.add_option("--frequency", o.frequency, "Frequency of sine and gait (Hz)")
       ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--knee-offset", o.knee_offset,
+                 "Gait: press every knee down by this angle (rad), so that on the ground the legs "
+                 "carry the torso (the knees' operating point)")
       ->capture_default_str();
   o.phase_option = app.add_option(
       "--phase", o.phase, "Phase (rad): between neighbouring joints of the sine (default pi/4), "
@@ -118,6 +122,8 @@ void apply_controller_options(const ScenarioOptions& o, const ResolvedModel& mod
 std::shared_ptr<sim::Trajectory> make_trajectory(const ScenarioOptions& o,
                                                  const ResolvedModel& model) {
   const int n = model.nv();
+  if (o.knee_offset != 0.0 && o.trajectory != "gait")
+    throw UsageError("--knee-offset shapes the gait trajectory; --trajectory is " + o.trajectory);
   if (o.trajectory == "step") return sim::step_trajectory(n, o.amplitude);
   if (o.trajectory == "sine") {
     const double phase = o.phase_option->count() > 0 ? o.phase : kPi / 4;
@@ -125,7 +131,7 @@ std::shared_ptr<sim::Trajectory> make_trajectory(const ScenarioOptions& o,
   }
   const double phase = o.phase_option->count() > 0 ? o.phase : kPi / 2;
   try {
-    return sim::gait_trajectory(model, o.amplitude, o.frequency, phase);
+    return sim::gait_trajectory(model, o.amplitude, o.frequency, phase, o.knee_offset);
   } catch (const sim::ScenarioError& e) {
     throw UsageError(e.what());
   }

@@ -13,7 +13,7 @@ namespace mbgen::cli {
 
 struct ScenarioOptions {
   std::string controller, estimator = "none", trajectory = "step";
-  double amplitude = 0.3, frequency = 1.0, phase = 0.0;
+  double amplitude = 0.3, frequency = 1.0, phase = 0.0, knee_offset = 0.0;
   CLI::Option* phase_option = nullptr;
   double control_dt = 1e-3;
   CLI::Option* control_dt_option = nullptr;

@@ -1,5 +1,6 @@
 // The simulator's outputs: metrics, CSV, JSON summary, table, files and the gnuplot figure.
 #include "mbgen/simulation/simulation.hpp"
+#include "mbgen/simulation/plant_interface.hpp"
 
 #include <fmt/format.h>
 
@@ -12,6 +13,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 namespace mbgen::sim {
@@ -151,6 +153,7 @@ std::string json_summary(const Metrics& m, const Scenario& s, const SimulationRe
   out += fmt::format("  \"seed\": {},\n", s.seed);
   out += fmt::format("  \"model\": {},\n", json_string(model_name));
   out += fmt::format("  \"diverged\": {}", r.diverged ? "true" : "false");
+  if (s.plant) out += s.plant->json_members();
   if (r.local) {
     const LocalDesign& d = *r.local;
     std::string eig = "[", ranks = "[";
@@ -215,16 +218,11 @@ std::string metrics_table(const Metrics& m, const Scenario& s, const SimulationR
                        fmt::join(d.hautus.rank, ", "), d.lqr.riccati_residual,
                        d.lqr.closed_loop_eigenvalues.real().maxCoeff());
   }
+  if (s.plant) out += s.plant->summary();
   return out;
 }
 
 namespace {
-
-std::string gnuplot_quote(const std::string& text) {
-  std::string s = "'";
-  for (char c : text) s += c == '\'' ? std::string("''") : std::string(1, c);
-  return s + "'";
-}
 
 bool on_path(const std::string& program) {
   const char* path = std::getenv("PATH");
@@ -286,8 +284,8 @@ std::string gnuplot_script(const SimulationResult& r, const std::string& csv_pat
   return s;
 }
 
-void render_plot(const SimulationResult& r, const std::string& csv_path,
-                 const std::string& png_path, const std::string& title) {
+void render_gnuplot(const std::function<std::string(const std::string&)>& script_for,
+                    const std::string& png_path) {
   if (!on_path("gnuplot")) {
     throw std::runtime_error("--plot needs gnuplot, which is not on PATH: install it (Debian and "
                              "Ubuntu: apt-get install gnuplot-nox, or the package gnuplot)");
@@ -295,7 +293,7 @@ void render_plot(const SimulationResult& r, const std::string& csv_path,
   const std::string suffix = std::to_string(static_cast<long>(::getpid()));
   const std::string temporary_png = png_path + ".tmp" + suffix + ".png";
   const std::string script_path = png_path + ".tmp" + suffix + ".gp";
-  write_file_atomically(script_path, gnuplot_script(r, csv_path, temporary_png, title));
+  write_file_atomically(script_path, script_for(temporary_png));
   const std::string command = "gnuplot " + shell_quote(script_path) + " 2>&1";
   std::string output;
   int status = -1;
@@ -315,6 +313,18 @@ void render_plot(const SimulationResult& r, const std::string& csv_path,
     std::remove(temporary_png.c_str());
     throw std::runtime_error("cannot write " + png_path + ": " + reason);
   }
+}
+
+void render_plot(const SimulationResult& r, const std::string& csv_path,
+                 const std::string& png_path, const std::string& title) {
+  render_gnuplot(
+      [&](const std::string& png) { return gnuplot_script(r, csv_path, png, title); }, png_path);
+}
+
+std::string gnuplot_quote(const std::string& text) {
+  std::string s = "'";
+  for (char c : text) s += c == '\'' ? std::string("''") : std::string(1, c);
+  return s + "'";
 }
 
 }  // namespace mbgen::sim

@@ -1,5 +1,6 @@
 // The plant step, the joint limits and the measurement noise.
 #include "mbgen/simulation/plant.hpp"
+#include "mbgen/simulation/plant_interface.hpp"
 
 #include <cmath>
 
@@ -45,6 +46,27 @@ void rk4_step(const NumericModel& plant, double h, const double* tau, Eigen::Vec
   qd += h / 6 * (a1 + 2 * a2 + 2 * a3 + a4);
 }
 }  // namespace detail
+
+void NumericPlant::start(const detail::Setup& setup, const Scenario& scenario, Eigen::VectorXd& q,
+                         Eigen::VectorXd& qd) {
+  lower_ = setup.lower;
+  upper_ = setup.upper;
+  dt_ = scenario.dt;
+  substeps_ = setup.substeps;
+  detail::apply_limits(lower_, upper_, q.data(), qd.data(), static_cast<int>(q.size()));
+}
+
+void NumericPlant::advance(const double* tau, Eigen::VectorXd& q, Eigen::VectorXd& qd) {
+  for (long s = 0; s < substeps_; ++s) {
+    detail::rk4_step(model_, dt_, tau, q, qd);
+    detail::apply_limits(lower_, upper_, q.data(), qd.data(), static_cast<int>(q.size()));
+  }
+}
+
+void NumericPlant::displace(int joint, double delta, Eigen::VectorXd& q, Eigen::VectorXd& qd) {
+  q(joint) += delta;
+  detail::apply_limits(lower_, upper_, q.data(), qd.data(), static_cast<int>(q.size()));
+}
 
 double GaussianNoise::uniform() {
   // 53 random bits, offset by half a unit: never 0, never 1.

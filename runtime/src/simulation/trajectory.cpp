@@ -111,9 +111,10 @@ class SineTrajectory : public Trajectory {
 
 class GaitTrajectory : public Trajectory {
  public:
-  GaitTrajectory(int n, std::vector<Leg> legs, double amplitude, double frequency, double phase)
+  GaitTrajectory(int n, std::vector<Leg> legs, double amplitude, double frequency, double phase,
+                 double knee_offset)
       : n_(n), legs_(std::move(legs)), amplitude_(amplitude), omega_(2 * kPi * frequency),
-        phase_(phase) {}
+        phase_(phase), knee_offset_(knee_offset) {}
   std::string name() const override { return "gait"; }
   int dof() const override { return n_; }
   void evaluate(double t, double* q, double* qd, double* qdd) const override {
@@ -128,9 +129,14 @@ class GaitTrajectory : public Trajectory {
       const double base = omega_ * t + leg.group * kPi;
       set(leg.hip, leg.hip_sign, base);
       set(leg.knee, leg.knee_sign, base + phase_);
+      q[leg.knee] -= leg.knee_sign * knee_offset_;
     }
   }
-  Eigen::VectorXd operating_point() const override { return Eigen::VectorXd::Zero(n_); }
+  Eigen::VectorXd operating_point() const override {
+    Eigen::VectorXd q_s = Eigen::VectorXd::Zero(n_);
+    for (const Leg& leg : legs_) q_s(leg.knee) = -leg.knee_sign * knee_offset_;
+    return q_s;
+  }
   std::optional<TrajectoryTable> table() const override {
     TrajectoryTable t = zero_table(n_);
     auto set = [&](int joint, double sign, double phase) {
@@ -142,6 +148,7 @@ class GaitTrajectory : public Trajectory {
     for (const Leg& leg : legs_) {
       set(leg.hip, leg.hip_sign, leg.group * kPi);
       set(leg.knee, leg.knee_sign, leg.group * kPi + phase_);
+      t.step[static_cast<std::size_t>(leg.knee)] = -leg.knee_sign * knee_offset_;   // from t = 0
     }
     return t;
   }
@@ -149,7 +156,7 @@ class GaitTrajectory : public Trajectory {
  private:
   int n_;
   std::vector<Leg> legs_;
-  double amplitude_, omega_, phase_;
+  double amplitude_, omega_, phase_, knee_offset_;
 };
 
 }  // namespace
@@ -197,14 +204,14 @@ std::vector<Leg> find_legs(const ResolvedModel& model) {
 }
 
 std::shared_ptr<Trajectory> gait_trajectory(const ResolvedModel& model, double amplitude,
-                                            double frequency, double phase) {
+                                            double frequency, double phase, double knee_offset) {
   std::vector<Leg> legs = find_legs(model);
   if (legs.empty()) {
     throw ScenarioError("the gait trajectory needs legs (a joint with a horizontal axis whose "
                         "parent joint has a vertical axis), and " + model.name + " has none");
   }
   return std::make_shared<GaitTrajectory>(model.nv(), std::move(legs), amplitude, frequency,
-                                          phase);
+                                          phase, knee_offset);
 }
 
 }  // namespace mbgen::sim

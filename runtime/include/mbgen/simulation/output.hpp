@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -54,5 +55,13 @@ std::string gnuplot_script(const SimulationResult& result, const std::string& cs
 /// std::runtime_error if gnuplot is missing (naming the Debian package) or fails.
 void render_plot(const SimulationResult& result, const std::string& csv_path,
                  const std::string& png_path, const std::string& title);
+
+/// The same for any figure: `script_for(png)` is the gnuplot script that draws into `png` (a
+/// temporary name, renamed to `png_path` once gnuplot succeeded).
+void render_gnuplot(const std::function<std::string(const std::string&)>& script_for,
+                    const std::string& png_path);
+
+/// `text` as a single-quoted gnuplot string.
+std::string gnuplot_quote(const std::string& text);
 
 }  // namespace mbgen::sim

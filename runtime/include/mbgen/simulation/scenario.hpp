@@ -37,6 +37,7 @@ struct Disturbance {
 };
 
 class Trajectory;   // trajectory.hpp
+class Plant;        // plant_interface.hpp
 
 struct Scenario {
   // The names of both (control::strategy_name, control::estimator_name) are those of the CLI.
@@ -61,6 +62,9 @@ struct Scenario {
   Eigen::VectorXd lower, upper, effort;
   bool joint_limits = true;
   bool effort_limits = true;
+  // The plant; empty: the numeric runtime by RK4 (NumericPlant). A plant keeps state: one run
+  // at a time.
+  std::shared_ptr<Plant> plant;
 };
 
 namespace detail {

@@ -1,5 +1,6 @@
 // Closed-loop simulation (host only: Eigen and the STL). The plant is the numeric runtime
-// integrated by RK4 at a fixed step (plant.hpp); the controller (mbgen/control/control.hpp, the
+// integrated by RK4 at a fixed step (plant.hpp), or another of plant_interface.hpp (MuJoCo,
+// docs/plant.md); the controller (mbgen/control/control.hpp, the
 // code the firmware runs) samples at its own rate with the plant's torque held in between.
 // Conventions (docs/control.md):
 // - software joint limits (the model's, else +-45 deg): after every plant step a joint beyond a
@@ -16,6 +17,7 @@
 #include "mbgen/simulation/controller_setup.hpp"
 #include "mbgen/simulation/output.hpp"
 #include "mbgen/simulation/plant.hpp"
+#include "mbgen/simulation/plant_interface.hpp"
 #include "mbgen/simulation/scenario.hpp"
 #include "mbgen/simulation/trajectory.hpp"
 #include "mbgen/topology/resolved_model.hpp"
@@ -42,9 +44,9 @@ struct SimulationResult {
   int samples() const { return static_cast<int>(t.size()); }
 };
 
-/// Runs the scenario with the numeric runtime as plant and `controller_model` inside the
-/// controller (NumericModel, CompiledModel, or any model of control/model_interface.hpp in
-/// double). Throws ScenarioError for a bad scenario.
+/// Runs the scenario on its plant (the numeric runtime unless scenario.plant) with
+/// `controller_model` inside the controller (NumericModel, CompiledModel, or any model of
+/// control/model_interface.hpp in double). Throws ScenarioError for a bad scenario.
 template <typename ControllerModel>
 SimulationResult simulate(const ResolvedModel& model, const ControllerModel& controller_model,
                           const Scenario& scenario) {
@@ -52,7 +54,9 @@ SimulationResult simulate(const ResolvedModel& model, const ControllerModel& con
   const detail::Setup setup = detail::prepare(model, scenario);
   const int n = setup.n;
   const ControllerSetup config = controller_setup(model, controller_model, scenario);
-  const NumericModel plant(model);
+  std::unique_ptr<NumericPlant> numeric_plant;
+  if (!scenario.plant) numeric_plant = std::make_unique<NumericPlant>(model);
+  Plant& plant = scenario.plant ? *scenario.plant : *numeric_plant;
 
   SimulationResult r;
   for (const ResolvedJoint& joint : model.joints) r.joint_names.push_back(joint.name);
@@ -76,7 +80,7 @@ SimulationResult simulate(const ResolvedModel& model, const ControllerModel& con
 
   Eigen::VectorXd q(n), qd(n), q_d(n), qd_d(n), qdd_d(n), y(n), tau(n);
   scenario.trajectory->initial_state(q, qd);
-  detail::apply_limits(setup.lower, setup.upper, q.data(), qd.data(), n);
+  plant.start(setup, scenario, q, qd);
   std::vector<bool> applied(scenario.disturbances.size(), false);
   GaussianNoise noise(scenario.seed);
   const double sigma = std::sqrt(scenario.noise_variance);
@@ -86,8 +90,7 @@ SimulationResult simulate(const ResolvedModel& model, const ControllerModel& con
       const Disturbance& dist = scenario.disturbances[d];
       if (applied[d] || dist.t > t + 1e-9 * scenario.control_dt) continue;
       applied[d] = true;
-      q(dist.joint) += dist.delta;
-      detail::apply_limits(setup.lower, setup.upper, q.data(), qd.data(), n);
+      plant.displace(dist.joint, dist.delta, q, qd);
       r.disturbances_applied.push_back({t, dist.joint, dist.delta});
     }
     scenario.trajectory->evaluate(t, q_d.data(), qd_d.data(), qdd_d.data());
@@ -103,11 +106,9 @@ SimulationResult simulate(const ResolvedModel& model, const ControllerModel& con
     r.q_est.row(k) = Eigen::Map<const Eigen::VectorXd>(controller->q(), n);
     r.qd_est.row(k) = Eigen::Map<const Eigen::VectorXd>(controller->qd(), n);
     r.tau.row(k) = tau;
+    plant.sample(t);
     if (k + 1 == rows) break;
-    for (long s = 0; s < setup.substeps; ++s) {
-      detail::rk4_step(plant, scenario.dt, tau.data(), q, qd);
-      detail::apply_limits(setup.lower, setup.upper, q.data(), qd.data(), n);
-    }
+    plant.advance(tau.data(), q, qd);
     if (!q.allFinite() || !qd.allFinite() || !tau.allFinite()) {
       r.diverged = true;
       const long kept = k + 1;

@@ -58,9 +58,12 @@ std::shared_ptr<Trajectory> sine_trajectory(int n, double amplitude, double freq
 /// other pair half a period later. In each leg q_hip = s_h A sin(w t + g pi) and
 /// q_knee = s_k A sin(w t + g pi + phase), the signs chosen so that a positive hip value moves
 /// the foot forward (+x) and a positive knee value lifts it. Every other joint is held at 0.
+/// `knee_offset` (rad) shifts every knee by -s_k knee_offset: it presses the feet down, so
+/// that on the ground the legs carry the torso; it is also the operating point of the knees.
 /// Throws ScenarioError if the model has no legs.
 std::shared_ptr<Trajectory> gait_trajectory(const ResolvedModel& model, double amplitude,
-                                            double frequency, double phase);
+                                            double frequency, double phase,
+                                            double knee_offset = 0.0);
 
 /// The legs that gait_trajectory found: (hip, knee) joint indices and diagonal group 0 or 1.
 struct Leg {
