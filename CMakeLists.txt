@@ -43,7 +43,7 @@ endif()
 # model -> numeric runtime | symbolic generator -> emitted code -> firmware folder -> targets;
 # the profiler and the command line on top.
 add_subdirectory(runtime)
-add_subdirectory(plant)
+add_subdirectory(plant)   # MuJoCo as a plant, optional (plant/CMakeLists.txt)
 add_subdirectory(generator)
 add_subdirectory(targets)
 add_subdirectory(firmware)

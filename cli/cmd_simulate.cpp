@@ -1,16 +1,22 @@
 // `mbgen simulate FILE --controller ..`: closed-loop simulation of a controller (and estimator)
-// on the numeric plant; the metrics as a table or JSON, the samples as CSV, a gnuplot figure.
+// on the numeric plant or MuJoCo; the metrics as a table or JSON, the samples as CSV, gnuplot
+// figures.
 #include "cli_common.hpp"
 #include "scenario_options.hpp"
 
 #include "mbgen/generator/compiled_model.hpp"
 #include "mbgen/simulation/simulation.hpp"
+#ifdef MBGEN_WITH_MUJOCO
+#include "mbgen/plant/mujoco_plant.hpp"
+#include "mbgen/plant/views.hpp"
+#endif
 
 #include <fmt/format.h>
 
 #include <unistd.h>
 
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -29,7 +35,59 @@ struct SimulateOptions {
   std::string csv, plot;
   bool json = false;
   std::string model = "numeric", target = "portable";
+  std::string plant = "numeric", integrator = "rk4";
+  bool floating_base = false, ground = false, wheels = false;
+  double friction = 0.8;
+  CLI::Option* friction_option = nullptr;
 };
+
+// The plant of the options: empty for the numeric one (the simulator's default). Throws
+// UsageError for physics options without --plant mujoco, or a build without MuJoCo.
+std::shared_ptr<sim::Plant> make_plant(const SimulateOptions& o, const ResolvedModel& model) {
+  const bool physics_options = o.floating_base || o.ground || o.wheels ||
+                               o.friction_option->count() > 0 || o.integrator != "rk4";
+  if (o.plant == "numeric") {
+    if (physics_options) {
+      throw UsageError("--floating-base, --ground, --friction, --wheels and --integrator "
+                       "describe a physics plant: add --plant mujoco");
+    }
+    return nullptr;
+  }
+#ifdef MBGEN_WITH_MUJOCO
+  if (!(o.friction >= 0.0) || !std::isfinite(o.friction))
+    throw UsageError("--friction must be a finite number >= 0");
+  if (o.wheels && !o.ground) throw UsageError("--wheels need the ground: add --ground");
+  plant::MujocoPlantOptions options;
+  options.model.floating_base = o.floating_base;
+  options.model.ground = o.ground;
+  options.model.friction = o.friction;
+  options.model.wheels = o.wheels;
+  options.integrator = o.integrator == "euler"      ? plant::Integrator::Euler
+                       : o.integrator == "implicit" ? plant::Integrator::Implicit
+                                                    : plant::Integrator::Rk4;
+  try {
+    return std::make_shared<plant::MujocoPlant>(model, options);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+#else
+  (void)model;
+  throw UsageError("this mbgen was built without MuJoCo (Debian: libmujoco-dev), so "
+                   "--plant mujoco is not available");
+#endif
+}
+
+// The pictures of a MuJoCo run beside the --plot PNG (docs/plant.md): top view, and a side
+// view for legged organisms.
+void render_plant_views(const sim::Scenario& s, const ResolvedModel& model,
+                        const std::string& plot, const std::string& title) {
+#ifdef MBGEN_WITH_MUJOCO
+  if (const auto* mujoco = dynamic_cast<const plant::MujocoPlant*>(s.plant.get()))
+    plant::render_views(*mujoco, plot, title, !sim::find_legs(model).empty());
+#else
+  (void)s, (void)model, (void)plot, (void)title;
+#endif
+}
 
 sim::Disturbance parse_disturbance(const std::string& text, const ResolvedModel& model) {
   const auto first = text.find(':');
@@ -86,7 +144,17 @@ int run_simulate(const SimulateOptions& o) {
   for (const std::string& text : o.disturbances)
     s.disturbances.push_back(parse_disturbance(text, model));
   s.trajectory = make_trajectory(so, model);
+  s.plant = make_plant(o, model);
 
+#ifdef MBGEN_WITH_MUJOCO
+  // A joint the free base replaced is passive: held where it starts, no gains (docs/plant.md).
+  if (const auto* mujoco = dynamic_cast<const plant::MujocoPlant*>(s.plant.get())) {
+    if (const int j = mujoco->passive_joint(); j >= 0) {
+      s.trajectory = plant::hold_joint(s.trajectory, j);
+      plant::leave_joint_uncontrolled(model, NumericModel(model), j, s);
+    }
+  }
+#endif
   sim::SimulationResult result;
   std::string model_label = "numeric";
   if (o.model == "generated") {
@@ -122,6 +190,7 @@ int run_simulate(const SimulateOptions& o) {
       throw;
     }
     if (!temporary.empty()) std::remove(temporary.c_str());
+    render_plant_views(s, model, o.plot, title);
   }
   const std::string name = model.name.empty() ? file_label(o.path) : model.name;
   if (o.json) {
@@ -137,7 +206,8 @@ int run_simulate(const SimulateOptions& o) {
 void add_simulate_command(CLI::App& root, Commands& commands) {
   auto o = std::make_shared<SimulateOptions>();
   CLI::App* app = root.add_subcommand(
-      "simulate", "Closed-loop simulation of a controller (and the EKF) on the numeric plant");
+      "simulate", "Closed-loop simulation of a controller (and the EKF) on the numeric plant or "
+                  "MuJoCo");
   add_model_file_argument(*app, o->path);
   ScenarioDefaults defaults;
   defaults.control_dt_help =
@@ -158,7 +228,9 @@ void add_simulate_command(CLI::App& root, Commands& commands) {
   app->add_option("--csv", o->csv, "Write every controller sample to this CSV file")
       ->type_name("FILE");
   app->add_option("--plot", o->plot, "Draw desired against actual, the errors and the "
-                                     "disturbances into this PNG (needs gnuplot)")
+                                     "disturbances into this PNG (needs gnuplot); with --plant "
+                                     "mujoco also FILE_top.png and, for legged organisms, "
+                                     "FILE_side.png")
       ->type_name("FILE");
   app->add_flag("--json", o->json, "Print the metrics as JSON instead of a table");
   add_gain_options(*app, o->scenario);
@@ -169,7 +241,24 @@ void add_simulate_command(CLI::App& root, Commands& commands) {
   app->add_option("--target", o->target, "The generated code's target with --model generated")
       ->check(CLI::IsMember({"portable", "blackfin"}))
       ->capture_default_str();
-  app->footer("The plant is the numeric runtime integrated by RK4. Defaults: software joint "
+  app->add_option("--plant", o->plant, "numeric (the runtime by RK4: fixed base, no ground) or "
+                                       "mujoco (MuJoCo on the organism's MJCF, docs/plant.md)")
+      ->check(CLI::IsMember({"numeric", "mujoco"}))
+      ->capture_default_str();
+  app->add_flag("--floating-base", o->floating_base,
+                "MuJoCo: let the base float (a free joint) instead of fixing it to the world");
+  app->add_flag("--ground", o->ground, "MuJoCo: a ground plane under the organism");
+  o->friction_option = app->add_option("--friction", o->friction,
+                                       "MuJoCo: sliding friction coefficient of the contacts")
+                           ->capture_default_str();
+  app->add_flag("--wheels", o->wheels,
+                "MuJoCo: passive wheels under the modules that touch the ground");
+  app->add_option("--integrator", o->integrator, "MuJoCo's integrator: rk4, euler (semi-implicit) "
+                                                 "or implicit")
+      ->check(CLI::IsMember({"rk4", "euler", "implicit"}))
+      ->capture_default_str();
+  app->footer("The plant is the numeric runtime integrated by RK4, or MuJoCo (--plant mujoco). "
+              "Defaults: software joint "
               "limits from the model (+-45 deg where it has none), effort limits from the model, "
               "gains from --bandwidth and --damping at the trajectory's operating point. The "
               "CSV and JSON formats are those of docs/control.md; the same --seed gives the "

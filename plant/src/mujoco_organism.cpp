@@ -2,6 +2,7 @@
 #include "mujoco_organism.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 namespace mbgen {
@@ -35,10 +36,15 @@ double geom_lowest(const mjModel* m, const mjData* d, int g, const double* up) {
   }
 }
 
+// MuJoCo prints its warnings on standard output, where the simulator's JSON goes: send them to
+// standard error instead.
+void warn_on_stderr(const char* message) { std::fprintf(stderr, "MuJoCo: %s\n", message); }
+
 }  // namespace
 
 mjModel* load_mujoco_text(const std::string& text, const std::string& file_name,
                           std::string& error) {
+  mju_user_warning = warn_on_stderr;
   mjVFS* vfs = new mjVFS;   // about 2 MB of fixed tables: not for the stack
   mj_defaultVFS(vfs);
   mjModel* model = nullptr;
@@ -65,11 +71,10 @@ bool MujocoOrganism::init(mjModel* model, const OrganismNames& names, std::strin
   m_ = model;
   d_ = mj_makeData(m_);
   const int n = static_cast<int>(names.joints.size());
+  joint_.assign(n, -1);
   qpos_adr_.assign(n, -1);
   dof_adr_.assign(n, -1);
   actuator_.assign(n, -1);
-  lower_.assign(n, -HUGE_VAL);
-  upper_.assign(n, HUGE_VAL);
   for (int i = 0; i < n; ++i) {
     if (names.joints[i].empty()) {
       replaced_ = i;
@@ -80,6 +85,7 @@ bool MujocoOrganism::init(mjModel* model, const OrganismNames& names, std::strin
       error = "the model has no joint \"" + names.joints[i] + "\"";
       return false;
     }
+    joint_[i] = j;
     qpos_adr_[i] = m_->jnt_qposadr[j];
     dof_adr_[i] = m_->jnt_dofadr[j];
     for (int a = 0; a < m_->nu; ++a)
@@ -87,6 +93,8 @@ bool MujocoOrganism::init(mjModel* model, const OrganismNames& names, std::strin
         actuator_[i] = a;
   }
   base_body_ = names.base_body.empty() ? 0 : mj_name2id(m_, mjOBJ_BODY, names.base_body.c_str());
+  for (int j = 0; j < m_->njnt && names.base_body.empty(); ++j)
+    if (m_->jnt_type[j] == mjJNT_FREE) base_body_ = m_->jnt_bodyid[j];   // the free body
   base_geom_ = names.base_geom.empty() ? -1 : mj_name2id(m_, mjOBJ_GEOM, names.base_geom.c_str());
   if (base_body_ < 0 || (!names.base_geom.empty() && base_geom_ < 0)) {
     error = "the model has no base body \"" + names.base_body + "\" or geom \"" +
@@ -112,23 +120,19 @@ bool MujocoOrganism::init(mjModel* model, const OrganismNames& names, std::strin
   return true;
 }
 
-void MujocoOrganism::set_limits(const double* lower, const double* upper) {
+void MujocoOrganism::set_limits(const double* lower, const double* upper, const double* effort) {
   for (int i = 0; i < dof(); ++i) {
-    lower_[i] = lower[i];
-    upper_[i] = upper[i];
-  }
-}
-
-void MujocoOrganism::keep_limits(int i) {
-  if (qpos_adr_[i] < 0) return;
-  double& q = d_->qpos[qpos_adr_[i]];
-  double& v = d_->qvel[dof_adr_[i]];
-  if (q >= upper_[i]) {
-    q = upper_[i];
-    if (v > 0.0) v = 0.0;
-  } else if (q <= lower_[i]) {
-    q = lower_[i];
-    if (v < 0.0) v = 0.0;
+    const int a = actuator_[i];
+    if (a >= 0) {
+      m_->actuator_ctrllimited[a] = std::isfinite(effort[i]) ? 1 : 0;
+      m_->actuator_ctrlrange[2 * a] = std::isfinite(effort[i]) ? -effort[i] : -mjMAXVAL;
+      m_->actuator_ctrlrange[2 * a + 1] = std::isfinite(effort[i]) ? effort[i] : mjMAXVAL;
+    }
+    if (joint_[i] < 0) continue;
+    const bool limited = std::isfinite(lower[i]) || std::isfinite(upper[i]);
+    m_->jnt_limited[joint_[i]] = limited ? 1 : 0;
+    m_->jnt_range[2 * joint_[i]] = std::isfinite(lower[i]) ? lower[i] : -mjMAXVAL;
+    m_->jnt_range[2 * joint_[i] + 1] = std::isfinite(upper[i]) ? upper[i] : mjMAXVAL;
   }
 }
 
@@ -138,7 +142,6 @@ void MujocoOrganism::reset(const double* q, const double* qd) {
     if (qpos_adr_[i] >= 0) {
       d_->qpos[qpos_adr_[i]] = q[i];
       d_->qvel[dof_adr_[i]] = qd[i];
-      keep_limits(i);
     } else if (free_qpos_ >= 0) {
       // The replaced joint turns the free base about its axis through the body's origin.
       mju_axisAngle2Quat(d_->qpos + free_qpos_ + 3, axis_, q[i]);
@@ -167,7 +170,6 @@ void MujocoOrganism::step(const double* tau) {
   for (int i = 0; i < dof(); ++i)
     if (actuator_[i] >= 0) d_->ctrl[actuator_[i]] = tau[i];
   mj_step(m_, d_);
-  for (int i = 0; i < dof(); ++i) keep_limits(i);
 }
 
 void MujocoOrganism::read(double* q, double* qd) const {
@@ -198,7 +200,6 @@ void MujocoOrganism::read(double* q, double* qd) const {
 void MujocoOrganism::displace(int i, double delta) {
   if (qpos_adr_[i] >= 0) {
     d_->qpos[qpos_adr_[i]] += delta;
-    keep_limits(i);
   } else if (free_qpos_ >= 0) {
     double turn[4], turned[4];
     mju_axisAngle2Quat(turn, axis_, delta);
@@ -209,6 +210,10 @@ void MujocoOrganism::displace(int i, double delta) {
 }
 
 bool MujocoOrganism::finite() const {
+  // MuJoCo resets the state when it meets a bad number and warns: such a run has diverged.
+  const int bad[] = {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC, mjWARN_BADCTRL};
+  for (int w : bad)
+    if (d_->warning[w].number > 0) return false;
   for (int k = 0; k < m_->nq; ++k)
     if (!std::isfinite(d_->qpos[k])) return false;
   for (int k = 0; k < m_->nv; ++k)

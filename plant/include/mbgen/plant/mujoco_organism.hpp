@@ -22,7 +22,8 @@ mjModel* load_mujoco_text(const std::string& text, const std::string& file_name,
 /// What ties the organism's joints to the model (the export's names, mbgen/export/layout.hpp).
 struct OrganismNames {
   std::vector<std::string> joints;   // per q index; "" for the joint the free base replaced
-  std::string base_body;             // the base body (free with a floating base)
+  std::string base_body;             // the base body (free with a floating base); "": the
+                                     // body of the free joint, else the world
   std::string base_geom;             // the base module's box ("" if none: the body's frame)
   double replaced_axis[3] = {0, 0, 1};   // world axis of the replaced joint, at q = 0
 };
@@ -42,17 +43,21 @@ class MujocoOrganism {
   mjData* data() const { return d_; }
   bool floating() const { return free_qpos_ >= 0; }
 
-  /// Software limits (per q index, may be +-HUGE_VAL), kept after every step as the numeric
-  /// plant keeps them (docs/control.md): a joint beyond one is put back, its velocity into it 0.
-  void set_limits(const double* lower, const double* upper);
+  /// Software limits (per q index, may be +-HUGE_VAL) as MuJoCo's joint limits, in place of
+  /// the model's range: constraint forces, as a mechanical stop would push (docs/plant.md);
+  /// and the effort limits as the motors' control ranges (HUGE_VAL: unlimited), so that the
+  /// motors apply what the controller asked for, as on the numeric plant.
+  void set_limits(const double* lower, const double* upper, const double* effort);
   /// The joints at q, qd, everything else at the model's home pose and at rest; a floating
   /// organism is then lifted (or lowered) until its lowest point touches the ground plane.
   void reset(const double* q, const double* qd);
   /// One MuJoCo step (the model's timestep) with the joint torques tau held.
   void step(const double* tau);
   void read(double* q, double* qd) const;
-  /// Adds delta to a joint's position (a disturbance), then keeps the limits.
+  /// Adds delta to a joint's position (a disturbance).
   void displace(int joint, double delta);
+  /// False once the state is not finite or MuJoCo met a bad number (it then resets its state
+  /// and warns, on standard error): the run has diverged.
   bool finite() const;
 
   /// The base module's centre (world), its tilt (rad) from its home orientation, and whether
@@ -64,14 +69,13 @@ class MujocoOrganism {
   double height(const double p[3]) const;
 
  private:
-  void keep_limits(int joint);
   void lift_to_ground();
   void base_frame(double p[3], double R[9]) const;
 
   mjModel* m_ = nullptr;
   mjData* d_ = nullptr;
-  std::vector<int> qpos_adr_, dof_adr_, actuator_;   // per q index; -1 for the replaced joint
-  std::vector<double> lower_, upper_;
+  // Per q index, -1 for the replaced joint: MuJoCo joint, its addresses, its motor.
+  std::vector<int> joint_, qpos_adr_, dof_adr_, actuator_;
   int free_qpos_ = -1, free_dof_ = -1;   // the free joint's addresses, -1 for a fixed base
   int base_body_ = 0, base_geom_ = -1;
   int replaced_ = -1;                    // q index of the replaced joint
