@@ -19,11 +19,19 @@ mbgen_embed_files(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_control.cpp
   FUNCTION embedded_control_headers BASE ${PROJECT_SOURCE_DIR}/runtime/include/mbgen/control
   FILES ${MBGEN_CONTROL_HEADERS})
 
+# The MuJoCo organism of plant/ (C++11 over MuJoCo's C API), for the host build's MuJoCo plant.
+mbgen_embed_files(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_mujoco.cpp
+  HEADER mbgen/firmware/firmware.hpp NAMESPACE mbgen::firmware
+  FUNCTION embedded_mujoco_organism_files BASE ${PROJECT_SOURCE_DIR}/plant FLAT
+  FILES ${PROJECT_SOURCE_DIR}/plant/include/mbgen/plant/mujoco_organism.hpp
+        ${PROJECT_SOURCE_DIR}/plant/src/mujoco_organism.cpp)
+
 file(GLOB MBGEN_FIRMWARE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(mbgen_firmware_writer STATIC ${MBGEN_FIRMWARE_SOURCES}
             ${CMAKE_CURRENT_BINARY_DIR}/embedded_skeleton.cpp
             ${CMAKE_CURRENT_BINARY_DIR}/embedded_boards.cpp
-            ${CMAKE_CURRENT_BINARY_DIR}/embedded_control.cpp)
+            ${CMAKE_CURRENT_BINARY_DIR}/embedded_control.cpp
+            ${CMAKE_CURRENT_BINARY_DIR}/embedded_mujoco.cpp)
 target_include_directories(mbgen_firmware_writer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mbgen_firmware_writer PUBLIC mbgen_generator
                       PRIVATE fmt::fmt mbgen_warnings)

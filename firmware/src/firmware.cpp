@@ -7,6 +7,7 @@
 #include "mbgen/generator/templates.hpp"
 #include "mbgen/dynamics/numeric_model.hpp"
 
+#include "mbgen/export/mjcf.hpp"
 #include "mbgen/support/output_files.hpp"
 #include "mbgen/topology/model_io.hpp"
 
@@ -406,10 +407,51 @@ FirmwareSources generate_firmware(const ResolvedModel& model, const FirmwareOpti
   add("src/mbgen_config.hpp", firmware_config(model, options, code));
   add("host/mbgen_plant.h", plant_header(model, options, plant));
   add("mbgen_firmware.cmake", cmake_facts(model, options));
+  for (FirmwareFile& f : mujoco_plant_files(model, out.prefix, banner(model, options)))
+    out.files.push_back(std::move(f));
   for (const FirmwareFile& f : hand_written_files(model, options)) out.files.push_back(f);
   std::sort(out.files.begin(), out.files.end(),
             [](const FirmwareFile& a, const FirmwareFile& b) { return a.path < b.path; });
   return out;
+}
+
+std::vector<FirmwareFile> mujoco_plant_files(const ResolvedModel& model,
+                                             const std::string& prefix,
+                                             const std::string& banner) {
+  std::vector<FirmwareFile> files;
+  for (const auto& [name, text] : embedded_mujoco_organism_files())
+    files.push_back({"host/" + name, text});
+  files.push_back({"host/" + prefix + ".xml", exporter::mjcf_text(model)});
+  exporter::ExportOptions ground;
+  ground.floating_base = ground.ground = true;
+  try {
+    files.push_back({"host/" + prefix + "_ground.xml", exporter::mjcf_text(model, ground)});
+  } catch (const std::invalid_argument&) {
+    // No body to float (several joints to the world): the fixed-base file only.
+  }
+  const exporter::ExportLayout layout = exporter::export_layout(model, {});
+  std::string s = "// " + slash_comment(banner) + "\n";
+  s += "// The host build's MuJoCo plant (host/mujoco_host_plant.hpp): the MJCF's joint of each "
+       "q index\n// (mbgen export's names), each joint's axis at q = 0 (world) and the base "
+       "module's box.\n#ifndef MBGEN_MUJOCO_HPP\n#define MBGEN_MUJOCO_HPP\n\nnamespace "
+       "mbgen_mujoco {\n\n";
+  s += fmt::format("static const char* const kDefaultMjcf = {};\n",
+                   c_string("host/" + prefix + ".xml"));
+  s += "static const char* const kJointNames[] = {";
+  for (std::size_t j = 0; j < layout.joint_names.size(); ++j)
+    s += (j ? ", " : "") + c_string(layout.joint_names[j]);
+  s += "};\nstatic const double kJointAxes[][3] = {";
+  for (const ResolvedJoint& joint : model.joints)
+    s += fmt::format("\n    {{{}, {}, {}}},", number(joint.axis.x()), number(joint.axis.y()),
+                     number(joint.axis.z()));
+  std::string base_geom;
+  for (std::size_t i = 0; i < model.modules.size(); ++i)
+    if (model.modules[i].parent.empty()) base_geom = layout.module_names[i];
+  s += fmt::format("\n}};\nstatic const char* const kBaseGeom = {};\n\n}}  // namespace "
+                   "mbgen_mujoco\n\n#endif  // MBGEN_MUJOCO_HPP\n",
+                   c_string(base_geom));
+  files.push_back({"host/mbgen_mujoco.hpp", s});
+  return files;
 }
 
 std::vector<std::string> write_firmware(const FirmwareSources& sources, const std::string& dir) {

@@ -13,6 +13,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 option(MBGEN_FW_WARNINGS "Compile with -Wall -Wextra" ON)
+set(MBGEN_FW_PLANT rk4 CACHE STRING "The host build's plant: rk4 (the model in double) or mujoco")
 
 add_library(mbgen_firmware STATIC
   model/${MBGEN_FW_PREFIX}_dynamics.c
@@ -61,6 +62,9 @@ if(NOT CMAKE_CROSSCOMPILING)
     CXX_STANDARD 11 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
   if(MBGEN_FW_WARNINGS)
     target_compile_options(${MBGEN_FW_PREFIX}_host PRIVATE -Wall -Wextra)
+  endif()
+  if(MBGEN_FW_PLANT STREQUAL "mujoco")
+    include(${CMAKE_CURRENT_SOURCE_DIR}/host/mujoco.cmake)
   endif()
 endif()
 

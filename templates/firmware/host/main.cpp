@@ -7,10 +7,14 @@
 //
 //   <prefix>_host [--duration S] [--dt S] [--noise VAR] [--seed N]
 //                 [--disturbance T:JOINT:RAD]... [--csv FILE]
+//                 [--mjcf FILE]   (built with -DMBGEN_FW_PLANT=mujoco: host/mujoco_host_plant.hpp)
 #include "mbgen_config.hpp"
 #include "mbgen_firmware.h"
 #include "mbgen_hal.h"
 #include "mbgen_plant.h"
+#ifdef MBGEN_FW_MUJOCO
+#include "mujoco_host_plant.hpp"   // -DMBGEN_FW_PLANT=mujoco: MuJoCo is the plant
+#endif
 
 #include <cerrno>
 #include <cmath>
@@ -178,6 +182,9 @@ Options parse_options(int argc, char** argv) {
     else if (option == "--seed") o.seed = std::strtoull(value.c_str(), nullptr, 10);
     else if (option == "--disturbance") o.disturbances.push_back(parse_disturbance(value));
     else if (option == "--csv") o.csv_path = value;
+#ifdef MBGEN_FW_MUJOCO
+    else if (host_plant_option(option, value)) {}
+#endif
     else usage("unknown option " + option);
   }
   const double control_dt = mbgen_fw_sample_time();
@@ -245,6 +252,9 @@ bool run_loop(const Options& o, std::string& out) {
   const double control_dt = mbgen_fw_sample_time();
   double q[n], qd[n];
   initial_state(q, qd);
+#ifdef MBGEN_FW_MUJOCO
+  host_plant_start(o.dt, q, qd);
+#endif
   std::vector<bool> applied(o.disturbances.size(), false);
   GaussianNoise noise(o.seed);
   const double sigma = std::sqrt(o.noise_variance);
@@ -254,6 +264,10 @@ bool run_loop(const Options& o, std::string& out) {
     for (std::size_t d = 0; d < o.disturbances.size(); ++d) {
       if (applied[d] || o.disturbances[d].t > t + 1e-9 * control_dt) continue;
       applied[d] = true;
+#ifdef MBGEN_FW_MUJOCO
+      host_plant_displace(o.disturbances[d].joint, o.disturbances[d].delta, q, qd);
+      continue;
+#endif
       q[o.disturbances[d].joint] += o.disturbances[d].delta;
       apply_limits(q, qd);
     }
@@ -262,10 +276,14 @@ bool run_loop(const Options& o, std::string& out) {
     mbgen_fw_organism_step();
     append_row(t, q, qd, out);
     if (k + 1 == rows) break;
+#ifdef MBGEN_FW_MUJOCO
+    if (!host_plant_advance(g_applied, o.substeps, q, qd)) return false;
+#else
     for (long s = 0; s < o.substeps; ++s) {
       rk4_step(o.dt, g_applied, q, qd);
       apply_limits(q, qd);
     }
+#endif
     bool finite = true;
     for (int i = 0; i < n; ++i)
       finite = finite && std::isfinite(q[i]) && std::isfinite(qd[i]) && std::isfinite(g_applied[i]);

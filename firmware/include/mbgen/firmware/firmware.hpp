@@ -52,9 +52,19 @@ std::string firmware_config(const ResolvedModel& model, const FirmwareOptions& o
 
 /// Compiled in by CMake (firmware/CMakeLists.txt): the folder's skeleton, templates/firmware/**
 /// by relative path; the board support, targets/cortex-m4/board/** as targets/cortex-m4/**;
-/// the controller headers, runtime/include/mbgen/control/*.hpp by file name.
+/// the controller headers, runtime/include/mbgen/control/*.hpp by file name; the MuJoCo
+/// organism of plant/ (mujoco_organism.hpp, .cpp) by file name.
 const std::map<std::string, std::string>& embedded_skeleton_files();
 const std::map<std::string, std::string>& embedded_board_files();
 const std::map<std::string, std::string>& embedded_control_headers();
+const std::map<std::string, std::string>& embedded_mujoco_organism_files();
+
+/// The host build's MuJoCo plant files (docs/plant.md): the organism's MJCF, fixed base
+/// (host/<prefix>.xml) and floating on the ground (host/<prefix>_ground.xml), the names that
+/// tie its joints to q (host/mbgen_mujoco.hpp) and the MuJoCo organism's source. `banner`
+/// heads the generated header.
+std::vector<FirmwareFile> mujoco_plant_files(const ResolvedModel& model,
+                                             const std::string& prefix,
+                                             const std::string& banner);
 
 }  // namespace mbgen::firmware
