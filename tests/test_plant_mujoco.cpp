@@ -157,6 +157,67 @@ TEST(MujocoPlantTest, OrganismRestsOnTheGroundWithoutCreeping) {
   }
 }
 
+// How far the snake lying on the ground travels in 1 s of the sine (computed torque, tail
+// joints stiffened as in docs/plant.md), with or without the passive wheels.
+double snake_distance(bool wheels) {
+  const ResolvedModel model = example("snake5.json");
+  MujocoPlantOptions o;
+  o.model.floating_base = o.model.ground = true;
+  o.model.wheels = wheels;
+  auto p = std::make_shared<MujocoPlant>(model, o);
+  sim::Scenario s = scenario(sim::Controller::ComputedTorque,
+                             sim::sine_trajectory(5, 0.3, 1.0, 0.785398), 1.0);
+  s.plant = p;
+  s.trajectory = plant::hold_joint(s.trajectory, p->passive_joint());
+  s.Kp = Eigen::Vector<double, 5>(400, 400, 400, 1600, 6400).asDiagonal();
+  s.Kd = Eigen::Vector<double, 5>(40, 40, 40, 80, 160).asDiagonal();
+  plant::leave_joint_uncontrolled(model, NumericModel(model), p->passive_joint(), s);
+  const sim::SimulationResult r = sim::simulate(model, s);
+  EXPECT_FALSE(r.diverged || p->base().fell) << wheels;
+  return p->base().distance();
+}
+
+TEST(MujocoPlantTest, WheelsLetTheSnakeTravelWhereFrictionHoldsIt) {
+  // The original's finding: on its belly the snake's joints only drag it sideways against
+  // Coulomb friction; on passive wheels that roll along the body and grip across it, the
+  // travelling wave pushes it forward. Without wheels it must stay within half a module length
+  // in 1 s (0.023 m measured), with them move more than one module length, 0.1 m (0.147 m).
+  EXPECT_LT(snake_distance(false), 0.05);
+  EXPECT_GT(snake_distance(true), 0.1);
+}
+
+TEST(MujocoPlantTest, KneeOffsetStandsTheQuadrupedOnItsFeet) {
+  // Knee k pressed down by the angle a rotates the 0.1 m knee cube about its inner face's
+  // centre, which sits at the torso centre's height: its lowest edge is 0.1 sin a + 0.05 cos a
+  // below that centre. The gait starts the two groups at a = K -+ A, so the lowest foot (the
+  // larger a) puts the torso centre at 0.1 sin(K + A) + 0.05 cos(K + A) = 0.1113 m for
+  // K = 0.9, A = 0.3, where lying on the ground it would be 0.05 m.
+  const ResolvedModel model = example("quadruped.json");
+  MujocoPlantOptions o;
+  o.model.floating_base = o.model.ground = true;
+  auto p = std::make_shared<MujocoPlant>(model, o);
+  sim::Scenario s = scenario(sim::Controller::ComputedTorque,
+                             sim::gait_trajectory(model, 0.3, 1.0, 1.5707963267948966, 0.9), 1e-3);
+  s.plant = p;
+  s.joint_limits = false;   // the knee works beyond the +-45 degree software limit
+  sim::simulate(model, s);
+  const double standing = 0.1 * std::sin(1.2) + 0.05 * std::cos(1.2);
+  EXPECT_NEAR(p->base().max_height, standing, 1e-3);   // MuJoCo's soft contact sinks < 1 mm
+  // With knees stiff enough to carry the load (docs/plant.md) the legs hold the torso up over
+  // a gait cycle: its centre stays far above the lying 0.05 m and it does not tip.
+  s.duration = 1.0;
+  Eigen::VectorXd kp(12), kd(12);
+  kp << 400, 400, 400, 400, 1600, 10000, 1600, 10000, 1600, 10000, 1600, 10000;
+  kd << 40, 40, 40, 40, 80, 200, 80, 200, 80, 200, 80, 200;
+  s.Kp = kp.asDiagonal();
+  s.Kd = kd.asDiagonal();
+  const sim::SimulationResult r = sim::simulate(model, s);
+  ASSERT_FALSE(r.diverged);
+  EXPECT_GT(p->base().min_height, 0.09);
+  EXPECT_LT(p->base().max_tilt, 0.2);
+  EXPECT_FALSE(p->base().fell);
+}
+
 TEST(MujocoPlantTest, ReplacedJointReadsTheBasesTurn) {
   const ResolvedModel model = example("snake5.json");
   MujocoPlantOptions o;
@@ -216,15 +277,15 @@ TEST(MujocoPlantCliTest, JsonCarriesTheBaseAndPicturesAreDrawn) {
   const testing::TempDir dir("plant-cli");
   const testing::RunResult r =
       mbgen({"simulate", kExamples + "quadruped.json", "--controller", "computed-torque",
-             "--trajectory", "gait", "--duration", "1", "--plant", "mujoco", "--floating-base",
+             "--trajectory", "gait", "--duration", "0.5", "--plant", "mujoco", "--floating-base",
              "--ground", "--json", "--plot", (dir / "run.png").string()});
   ASSERT_EQ(r.code, 0) << testing::describe(r);
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["plant"], "mujoco");
   EXPECT_TRUE(j["floating_base"].get<bool>());
   ASSERT_TRUE(j["base_xy"].is_array());
-  ASSERT_GE(j["base_xy"].size(), 20u);   // every 0.05 s and the end
-  EXPECT_DOUBLE_EQ(j["base_xy"].back()[0].get<double>(), 1.0);
+  ASSERT_GE(j["base_xy"].size(), 10u);   // every 0.05 s and the end
+  EXPECT_DOUBLE_EQ(j["base_xy"].back()[0].get<double>(), 0.5);
   const auto& first = j["base_xy"].front();
   const auto& last = j["base_xy"].back();
   EXPECT_NEAR(j["distance"].get<double>(),

@@ -75,6 +75,8 @@ bool MujocoOrganism::init(mjModel* model, const OrganismNames& names, std::strin
   qpos_adr_.assign(n, -1);
   dof_adr_.assign(n, -1);
   actuator_.assign(n, -1);
+  mechanical_.assign(2 * n, HUGE_VAL);
+  for (int i = 0; i < n; ++i) mechanical_[2 * i] = -HUGE_VAL;
   for (int i = 0; i < n; ++i) {
     if (names.joints[i].empty()) {
       replaced_ = i;
@@ -86,6 +88,10 @@ bool MujocoOrganism::init(mjModel* model, const OrganismNames& names, std::strin
       return false;
     }
     joint_[i] = j;
+    if (m_->jnt_limited[j]) {
+      mechanical_[2 * i] = m_->jnt_range[2 * j];
+      mechanical_[2 * i + 1] = m_->jnt_range[2 * j + 1];
+    }
     qpos_adr_[i] = m_->jnt_qposadr[j];
     dof_adr_[i] = m_->jnt_dofadr[j];
     for (int a = 0; a < m_->nu; ++a)
@@ -129,10 +135,13 @@ void MujocoOrganism::set_limits(const double* lower, const double* upper, const 
       m_->actuator_ctrlrange[2 * a + 1] = std::isfinite(effort[i]) ? effort[i] : mjMAXVAL;
     }
     if (joint_[i] < 0) continue;
-    const bool limited = std::isfinite(lower[i]) || std::isfinite(upper[i]);
-    m_->jnt_limited[joint_[i]] = limited ? 1 : 0;
-    m_->jnt_range[2 * joint_[i]] = std::isfinite(lower[i]) ? lower[i] : -mjMAXVAL;
-    m_->jnt_range[2 * joint_[i] + 1] = std::isfinite(upper[i]) ? upper[i] : mjMAXVAL;
+    // A side without a software limit keeps the model's range: the mechanical stop.
+    const double lo = std::isfinite(lower[i]) ? lower[i] : mechanical_[2 * i];
+    const double hi = std::isfinite(upper[i]) ? upper[i] : mechanical_[2 * i + 1];
+    const int j = joint_[i];
+    m_->jnt_limited[j] = std::isfinite(lo) || std::isfinite(hi) ? 1 : 0;
+    m_->jnt_range[2 * j] = std::isfinite(lo) ? lo : -mjMAXVAL;
+    m_->jnt_range[2 * j + 1] = std::isfinite(hi) ? hi : mjMAXVAL;
   }
 }
 

@@ -44,7 +44,8 @@ class MujocoOrganism {
   bool floating() const { return free_qpos_ >= 0; }
 
   /// Software limits (per q index, may be +-HUGE_VAL) as MuJoCo's joint limits, in place of
-  /// the model's range: constraint forces, as a mechanical stop would push (docs/plant.md);
+  /// the model's range (which stays where a side has no software limit: the mechanical stop):
+  /// constraint forces, as a mechanical stop would push (docs/plant.md);
   /// and the effort limits as the motors' control ranges (HUGE_VAL: unlimited), so that the
   /// motors apply what the controller asked for, as on the numeric plant.
   void set_limits(const double* lower, const double* upper, const double* effort);
@@ -76,6 +77,7 @@ class MujocoOrganism {
   mjData* d_ = nullptr;
   // Per q index, -1 for the replaced joint: MuJoCo joint, its addresses, its motor.
   std::vector<int> joint_, qpos_adr_, dof_adr_, actuator_;
+  std::vector<double> mechanical_;   // the model's range per q index (lower, upper), +-HUGE_VAL
   int free_qpos_ = -1, free_dof_ = -1;   // the free joint's addresses, -1 for a fixed base
   int base_body_ = 0, base_geom_ = -1;
   int replaced_ = -1;                    // q index of the replaced joint
