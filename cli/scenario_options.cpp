@@ -3,6 +3,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 namespace mbgen::cli {
 
 namespace {
@@ -122,6 +124,8 @@ void apply_controller_options(const ScenarioOptions& o, const ResolvedModel& mod
 std::shared_ptr<sim::Trajectory> make_trajectory(const ScenarioOptions& o,
                                                  const ResolvedModel& model) {
   const int n = model.nv();
+  if (!std::isfinite(o.knee_offset))
+    throw UsageError("--knee-offset must be a finite angle (rad)");
   if (o.knee_offset != 0.0 && o.trajectory != "gait")
     throw UsageError("--knee-offset shapes the gait trajectory; --trajectory is " + o.trajectory);
   if (o.trajectory == "step") return sim::step_trajectory(n, o.amplitude);

@@ -591,6 +591,23 @@ TEST_F(CliTest, EvalRefusesBadVectorsEnginesAndOptionsWithExitTwo) {
   }
 }
 
+TEST_F(CliTest, KneeOffsetIsAFiniteAngleOfTheGaitOnly) {
+  const std::string quadruped = std::string(MBGEN_SOURCE_DIR) +
+                                "/examples/topologies/quadruped.json";
+  const std::vector<std::vector<std::string>> cases = {
+      {"--trajectory", "gait", "--knee-offset", "nan"},
+      {"--trajectory", "gait", "--knee-offset", "inf"},
+      {"--trajectory", "sine", "--knee-offset", "0.3"}};
+  for (const std::vector<std::string>& extra : cases) {
+    std::vector<std::string> args = {"simulate", quadruped, "--controller", "pd"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const RunResult r = run(args);
+    EXPECT_EQ(r.code, 2) << describe(r);
+    EXPECT_EQ(r.out, "");
+    EXPECT_NE(r.err.find("--knee-offset"), std::string::npos) << r.err;
+  }
+}
+
 TEST_F(CliTest, EvalRefusesNonFiniteResultsInsteadOfPrintingInvalidJson) {
   // q'^2 overflows a double in the Coriolis and centrifugal forces.
   const RunResult r = run({"eval", pendulum_, "--qd", "1e200,1e200"});
