@@ -111,7 +111,7 @@ double centre_of_mass_drift(const std::string& name, double dt) {
   MujocoPlantOptions o;
   o.model.floating_base = true;
   auto p = std::make_shared<MujocoPlant>(model, o);
-  sim::Scenario s = scenario(sim::Controller::Pd, sim::step_trajectory(model.dof(), 0.3), 1.0);
+  sim::Scenario s = scenario(sim::Controller::Pd, sim::step_trajectory(model.nv(), 0.3), 1.0);
   s.dt = dt;
   s.plant = p;
   sim::Scenario start = s;
