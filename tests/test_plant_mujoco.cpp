@@ -30,8 +30,8 @@ const std::string kExamples = std::string(MBGEN_SOURCE_DIR) + "/examples/topolog
 
 ResolvedModel example(const std::string& name) { return load_model_file(kExamples + name); }
 
-sim::Scenario scenario(sim::Controller controller, std::shared_ptr<sim::Trajectory> trajectory,
-                       double duration) {
+sim::Scenario scenario(control::StrategyKind controller,
+                       std::shared_ptr<sim::Trajectory> trajectory, double duration) {
   sim::Scenario s;
   s.controller = controller;
   s.trajectory = std::move(trajectory);
@@ -62,31 +62,31 @@ TEST(MujocoPlantTest, FixedBaseWithoutGroundFollowsTheNumericPlant) {
   // Both integrate M qdd + b = tau by classical RK4 at dt with tau held: the same trajectory to
   // rounding. Different controllers, disturbances and noise, so every path is exercised.
   sim::Scenario pendulum =
-      scenario(sim::Controller::ComputedTorque, sim::sine_trajectory(2, 0.3, 1.0, 0.5), 2.0);
+      scenario(control::kComputedTorque, sim::sine_trajectory(2, 0.3, 1.0, 0.5), 2.0);
   pendulum.disturbances = {{0.5, 1, 0.1}};
   pendulum.noise_variance = 1e-6;
   EXPECT_LT(fixed_base_difference(example("pendulum2.json"), pendulum), 1e-9);
   sim::Scenario snake =
-      scenario(sim::Controller::Pid, sim::sine_trajectory(5, 0.1, 0.5, 0.785), 2.0);
+      scenario(control::kPid, sim::sine_trajectory(5, 0.1, 0.5, 0.785), 2.0);
   snake.bandwidth = 10.0;
-  snake.estimator = sim::Estimator::Ekf;
+  snake.estimator = control::kEkfEstimator;
   EXPECT_LT(fixed_base_difference(example("snake5.json"), snake), 1e-9);
   const ResolvedModel quadruped = example("quadruped.json");
-  sim::Scenario gait = scenario(sim::Controller::ComputedTorque,
+  sim::Scenario gait = scenario(control::kComputedTorque,
                                 sim::gait_trajectory(quadruped, 0.2, 0.5, 1.57), 1.0);
   EXPECT_LT(fixed_base_difference(quadruped, gait), 1e-9);
   testing::RandomTreeOptions tree;
   tree.dof = 5;
   tree.prismatic_fraction = 0.0;
   const ResolvedModel random = testing::random_tree(4, tree);
-  sim::Scenario hold = scenario(sim::Controller::PdGravity, sim::step_trajectory(5, 0.2), 1.0);
+  sim::Scenario hold = scenario(control::kPdGravity, sim::step_trajectory(5, 0.2), 1.0);
   EXPECT_LT(fixed_base_difference(random, hold), 1e-9);
 }
 
 TEST(MujocoPlantTest, EulerConvergesToTheRk4TrajectoryAtFirstOrder) {
   const ResolvedModel model = example("pendulum2.json");
   sim::Scenario s =
-      scenario(sim::Controller::Pd, sim::sine_trajectory(2, 0.3, 1.0, 0.5), 1.0);
+      scenario(control::kPd, sim::sine_trajectory(2, 0.3, 1.0, 0.5), 1.0);
   s.control_dt = 1e-3;
   s.dt = 1e-3;
   const double coarse = fixed_base_difference(model, s, plant::Integrator::Euler);
@@ -111,7 +111,7 @@ double centre_of_mass_drift(const std::string& name, double dt) {
   MujocoPlantOptions o;
   o.model.floating_base = true;
   auto p = std::make_shared<MujocoPlant>(model, o);
-  sim::Scenario s = scenario(sim::Controller::Pd, sim::step_trajectory(model.nv(), 0.3), 1.0);
+  sim::Scenario s = scenario(control::kPd, sim::step_trajectory(model.nv(), 0.3), 1.0);
   s.dt = dt;
   s.plant = p;
   sim::Scenario start = s;
@@ -144,7 +144,7 @@ TEST(MujocoPlantTest, OrganismRestsOnTheGroundWithoutCreeping) {
     o.model.floating_base = o.model.ground = true;
     o.model.wheels = wheels;
     auto p = std::make_shared<MujocoPlant>(model, o);
-    sim::Scenario s = scenario(sim::Controller::Pd, sim::step_trajectory(5, 0.0), 2.0);
+    sim::Scenario s = scenario(control::kPd, sim::step_trajectory(5, 0.0), 2.0);
     s.plant = p;
     const sim::SimulationResult r = sim::simulate(model, s);
     ASSERT_FALSE(r.diverged);
@@ -165,7 +165,7 @@ double snake_distance(bool wheels) {
   o.model.floating_base = o.model.ground = true;
   o.model.wheels = wheels;
   auto p = std::make_shared<MujocoPlant>(model, o);
-  sim::Scenario s = scenario(sim::Controller::ComputedTorque,
+  sim::Scenario s = scenario(control::kComputedTorque,
                              sim::sine_trajectory(5, 0.3, 1.0, 0.785398), 1.0);
   s.plant = p;
   s.trajectory = plant::hold_joint(s.trajectory, p->passive_joint());
@@ -196,7 +196,7 @@ TEST(MujocoPlantTest, KneeOffsetStandsTheQuadrupedOnItsFeet) {
   MujocoPlantOptions o;
   o.model.floating_base = o.model.ground = true;
   auto p = std::make_shared<MujocoPlant>(model, o);
-  sim::Scenario s = scenario(sim::Controller::ComputedTorque,
+  sim::Scenario s = scenario(control::kComputedTorque,
                              sim::gait_trajectory(model, 0.3, 1.0, 1.5707963267948966, 0.9), 1e-3);
   s.plant = p;
   s.joint_limits = false;   // the knee works beyond the +-45 degree software limit
@@ -224,7 +224,7 @@ TEST(MujocoPlantTest, ReplacedJointReadsTheBasesTurn) {
   o.model.floating_base = true;
   MujocoPlant p(model, o);
   ASSERT_EQ(p.passive_joint(), 0);
-  sim::Scenario s = scenario(sim::Controller::OpenLoop, sim::step_trajectory(5, 0.0), 1.0);
+  sim::Scenario s = scenario(control::kOpenLoop, sim::step_trajectory(5, 0.0), 1.0);
   const sim::detail::Setup setup = sim::detail::prepare(model, s);
   Eigen::VectorXd q(5), qd(5);
   q << 0.2, 0.1, 0.0, 0.0, 0.0;
@@ -243,7 +243,7 @@ TEST(MujocoPlantTest, ReplacedJointReadsTheBasesTurn) {
 TEST(MujocoPlantTest, BadNumbersStopTheRun) {
   const ResolvedModel model = example("pendulum2.json");
   MujocoPlant p(model, {});
-  sim::Scenario s = scenario(sim::Controller::OpenLoop, sim::step_trajectory(2, 0.0), 1.0);
+  sim::Scenario s = scenario(control::kOpenLoop, sim::step_trajectory(2, 0.0), 1.0);
   Eigen::VectorXd q = Eigen::VectorXd::Zero(2), qd = Eigen::VectorXd::Zero(2);
   p.start(sim::detail::prepare(model, s), s, q, qd);
   const double tau[2] = {std::nan(""), 0.0};
