@@ -7,6 +7,8 @@
 
 namespace mbgen::cli {
 
+namespace mbgen::cli {
+
 Eigen::VectorXd parse_numbers(const std::string& option, const std::string& text) {
   int count = 1;
   for (char c : text) count += c == ',' ? 1 : 0;
@@ -44,7 +46,7 @@ void add_strategy_options(CLI::App& app, ScenarioOptions& o, const ScenarioDefau
                                                "(legged organisms)")
       ->check(CLI::IsMember({"step", "sine", "gait"}))
       ->capture_default_str();
-  for (const char* name : {"--amplitude", "--phase", "--kp", "--kd", "--ki"})
+  for (const char* name : {"--amplitude", "--phase", "--knee-offset", "--kp", "--kd", "--ki"})
     number_list_options().insert(name);
   app.add_option("--amplitude", o.amplitude, "Amplitude (rad): the step's size, the sine's "
                                              "and the gait's amplitude")
@@ -54,6 +56,10 @@ void add_strategy_options(CLI::App& app, ScenarioOptions& o, const ScenarioDefau
       app.add_option("--frequency", o.frequency, "Frequency of sine and gait (Hz); default 0.25 "
                                                  "for the sine, 1 for the gait")
           ->check(positive_number());
+  app.add_option("--knee-offset", o.knee_offset,
+                 "Gait: press every knee down by this angle (rad), so that on the ground the legs "
+                 "carry the torso (the knees' operating point)")
+      ->capture_default_str();
   o.phase_option = app.add_option(
       "--phase", o.phase, "Phase (rad): between neighbouring joints of the sine (default pi/4), "
                           "between a leg's hip and knee in the gait (default pi/2)")
@@ -149,13 +155,17 @@ void apply_controller_options(const ScenarioOptions& o, const ResolvedModel& mod
 std::shared_ptr<sim::Trajectory> make_trajectory(const ScenarioOptions& o,
                                                  const ResolvedModel& model) {
   const int n = model.nv();
+  if (!std::isfinite(o.knee_offset))
+    throw UsageError("--knee-offset must be a finite angle (rad)");
+  if (o.knee_offset != 0.0 && o.trajectory != "gait")
+    throw UsageError("--knee-offset shapes the gait trajectory; --trajectory is " + o.trajectory);
   if (o.trajectory == "step") return sim::step_trajectory(n, o.amplitude);
   const sim::TrajectoryDefaults d = sim::trajectory_defaults(o.trajectory);
   const double frequency = o.frequency_option->count() > 0 ? o.frequency : d.frequency;
   const double phase = o.phase_option->count() > 0 ? o.phase : d.phase;
   if (o.trajectory == "sine") return sim::sine_trajectory(n, o.amplitude, frequency, phase);
   try {
-    return sim::gait_trajectory(model, o.amplitude, frequency, phase);
+    return sim::gait_trajectory(model, o.amplitude, frequency, phase, o.knee_offset);
   } catch (const sim::ScenarioError& e) {
     throw UsageError(e.what());
   }

@@ -2,7 +2,6 @@
 #include "mbgen/simulation/controller_setup.hpp"
 
 #include "mbgen/plant/joint_limits.hpp"
-#include "mbgen/simulation/plant.hpp"
 
 #include <algorithm>
 #include <cmath>

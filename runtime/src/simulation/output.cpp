@@ -1,5 +1,6 @@
 // The simulator's outputs: metrics, CSV, JSON summary, table, files and the gnuplot figure.
 #include "mbgen/simulation/simulation.hpp"
+#include "mbgen/simulation/plant_interface.hpp"
 
 #include "mbgen/support/process.hpp"
 
@@ -14,6 +15,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 namespace mbgen::sim {
@@ -155,6 +157,7 @@ std::string json_summary(const Metrics& m, const Scenario& s, const SimulationRe
   out += fmt::format("  \"seed\": {},\n", s.seed);
   out += fmt::format("  \"model\": {},\n", json_string(model_name));
   out += fmt::format("  \"diverged\": {}", r.diverged ? "true" : "false");
+  if (s.plant) out += s.plant->json_members();
   if (r.local) {
     const LocalDesign& d = *r.local;
     std::string eig = "[", ranks = "[";
@@ -225,16 +228,11 @@ std::string metrics_table(const Metrics& m, const Scenario& s, const SimulationR
                        fmt::join(d.hautus.rank, ", "), d.lqr.riccati_residual,
                        d.lqr.closed_loop_eigenvalues.real().maxCoeff());
   }
+  if (s.plant) out += s.plant->summary();
   return out;
 }
 
 namespace {
-
-std::string gnuplot_quote(const std::string& text) {
-  std::string s = "'";
-  for (char c : text) s += c == '\'' ? std::string("''") : std::string(1, c);
-  return s + "'";
-}
 
 // A plot takes gnuplot well under a second; a hung gnuplot must not hang mbgen.
 constexpr int kGnuplotSeconds = 300;
@@ -281,8 +279,8 @@ std::string gnuplot_script(const SimulationResult& r, const std::string& csv_pat
   return s;
 }
 
-void render_plot(const SimulationResult& r, const std::string& csv_path,
-                 const std::string& png_path, const std::string& title) {
+void render_gnuplot(const std::function<std::string(const std::string&)>& script_for,
+                    const std::string& png_path) {
   if (find_program("gnuplot").empty()) {
     throw std::runtime_error("--plot needs gnuplot, which is not on PATH: install it (Debian and "
                              "Ubuntu: apt-get install gnuplot-nox, or the package gnuplot)");
@@ -290,7 +288,7 @@ void render_plot(const SimulationResult& r, const std::string& csv_path,
   const std::string suffix = std::to_string(static_cast<long>(::getpid()));
   const std::string temporary_png = png_path + ".tmp" + suffix + ".png";
   const std::string script_path = png_path + ".tmp" + suffix + ".gp";
-  write_file_atomically(script_path, gnuplot_script(r, csv_path, temporary_png, title));
+  write_file_atomically(script_path, script_for(temporary_png));
   const ToolRun run = run_tool({"gnuplot", script_path}, "", kGnuplotSeconds);
   const std::string output = run.out + run.err;
   std::remove(script_path.c_str());
@@ -303,6 +301,18 @@ void render_plot(const SimulationResult& r, const std::string& csv_path,
     std::remove(temporary_png.c_str());
     throw std::runtime_error("cannot write " + png_path + ": " + reason);
   }
+}
+
+void render_plot(const SimulationResult& r, const std::string& csv_path,
+                 const std::string& png_path, const std::string& title) {
+  render_gnuplot(
+      [&](const std::string& png) { return gnuplot_script(r, csv_path, png, title); }, png_path);
+}
+
+std::string gnuplot_quote(const std::string& text) {
+  std::string s = "'";
+  for (char c : text) s += c == '\'' ? std::string("''") : std::string(1, c);
+  return s + "'";
 }
 
 }  // namespace mbgen::sim

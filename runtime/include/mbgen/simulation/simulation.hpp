@@ -1,5 +1,6 @@
 // Closed-loop simulation (host only: Eigen and the STL). The plant is the numeric runtime
-// integrated by RK4 at a fixed step (plant.hpp); the controller (mbgen/control/control.hpp, the
+// integrated by RK4 at a fixed step (NumericPlant), or another of plant_interface.hpp (MuJoCo,
+// docs/plant.md); the controller (mbgen/control/control.hpp, the
 // code the firmware runs) samples at its own rate with the plant's torque held in between.
 // Conventions (docs/control.md):
 // - software joint limits (the model's, else +-45 deg): after every plant step a joint beyond a
@@ -12,11 +13,12 @@
 #pragma once
 
 #include "mbgen/control/control.hpp"
+#include "mbgen/plant/gaussian_noise.hpp"
 #include "mbgen/dynamics/numeric_model.hpp"
 #include "mbgen/simulation/controller_setup.hpp"
 #include "mbgen/simulation/feasibility.hpp"
 #include "mbgen/simulation/output.hpp"
-#include "mbgen/simulation/plant.hpp"
+#include "mbgen/simulation/plant_interface.hpp"
 #include "mbgen/simulation/scenario.hpp"
 #include "mbgen/simulation/trajectory.hpp"
 #include "mbgen/topology/resolved_model.hpp"
@@ -44,9 +46,9 @@ struct SimulationResult {
   int samples() const { return static_cast<int>(t.size()); }
 };
 
-/// Runs the scenario with the numeric runtime as plant and `controller_model` inside the
-/// controller (NumericModel, CompiledModel, or any model of control/model_interface.hpp in
-/// double). Throws ScenarioError for a bad scenario.
+/// Runs the scenario on its plant (the numeric runtime unless scenario.plant) with
+/// `controller_model` inside the controller (NumericModel, CompiledModel, or any model of
+/// control/model_interface.hpp in double). Throws ScenarioError for a bad scenario.
 template <typename ControllerModel>
 SimulationResult simulate(const ResolvedModel& model, const ControllerModel& controller_model,
                           const Scenario& scenario) {
@@ -54,6 +56,9 @@ SimulationResult simulate(const ResolvedModel& model, const ControllerModel& con
   const detail::Setup setup = detail::prepare(model, scenario);
   const int n = setup.n;
   const ControllerSetup config = controller_setup(model, controller_model, scenario);
+  std::unique_ptr<NumericPlant> numeric_plant;
+  if (!scenario.plant) numeric_plant = std::make_unique<NumericPlant>(model);
+  Plant& plant = scenario.plant ? *scenario.plant : *numeric_plant;
 
   SimulationResult r;
   for (const ResolvedJoint& joint : model.joints) r.joint_names.push_back(joint.name);
@@ -77,34 +82,38 @@ SimulationResult simulate(const ResolvedModel& model, const ControllerModel& con
     m->setZero(rows, n);
   r.t.reserve(static_cast<std::size_t>(rows));
 
-  SimulatedPlant plant(model, setup, scenario);
-  Eigen::VectorXd q_d(n), qd_d(n), qdd_d(n), y(n), tau(n);
+  Eigen::VectorXd q(n), qd(n), q_d(n), qd_d(n), qdd_d(n), y(n), tau(n);
+  scenario.trajectory->initial_state(q, qd);
+  plant.start(setup, scenario, q, qd);
   std::vector<bool> applied(scenario.disturbances.size(), false);
+  mbgen::plant::GaussianNoise noise(scenario.seed);
+  const double sigma = std::sqrt(scenario.noise_variance);
   for (long k = 0; k < rows; ++k) {
     const double t = static_cast<double>(k) * scenario.control_dt;
     for (std::size_t d = 0; d < scenario.disturbances.size(); ++d) {
       const Disturbance& dist = scenario.disturbances[d];
       if (applied[d] || dist.t > t + 1e-9 * scenario.control_dt) continue;
       applied[d] = true;
-      plant.disturb(dist.joint, dist.delta);
+      plant.displace(dist.joint, dist.delta, q, qd);
       r.disturbances_applied.push_back({t, dist.joint, dist.delta});
     }
     scenario.trajectory->evaluate(t, q_d.data(), qd_d.data(), qdd_d.data());
-    plant.measure(y.data());
+    for (int i = 0; i < n; ++i) y(i) = sigma > 0.0 ? q(i) + sigma * noise.next() : q(i);
     controller->step(q_d.data(), qd_d.data(), qdd_d.data(), y.data(), tau.data());
 
     r.t.push_back(t);
     r.q_des.row(k) = q_d;
     r.qd_des.row(k) = qd_d;
-    r.q.row(k) = plant.q();
-    r.qd.row(k) = plant.qd();
+    r.q.row(k) = q;
+    r.qd.row(k) = qd;
     r.y.row(k) = y;
     r.q_est.row(k) = Eigen::Map<const Eigen::VectorXd>(controller->q(), n);
     r.qd_est.row(k) = Eigen::Map<const Eigen::VectorXd>(controller->qd(), n);
     r.tau.row(k) = tau;
+    plant.sample(t);
     if (k + 1 == rows) break;
-    plant.advance(tau.data());
-    if (!plant.finite() || !tau.allFinite()) {
+    plant.advance(tau.data(), q, qd);
+    if (!q.allFinite() || !qd.allFinite() || !tau.allFinite()) {
       r.diverged = true;
       const long kept = k + 1;
       for (Eigen::MatrixXd* m :
