@@ -7,8 +7,6 @@
 
 namespace mbgen::cli {
 
-namespace mbgen::cli {
-
 Eigen::VectorXd parse_numbers(const std::string& option, const std::string& text) {
   int count = 1;
   for (char c : text) count += c == ',' ? 1 : 0;
