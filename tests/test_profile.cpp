@@ -382,9 +382,9 @@ TEST(ProfileCommand, GeneratedFunctionsOpsAreTheGeneratorsAndCyclesAreOpsTimesTh
 TEST(ProfileCommand, BlackfinCountsDifferFromPortableOnlyByTheGeneratedFunctionsCalled) {
   // The two builds of the matrix layer do the same arithmetic (the DSP library's vecsmlt +
   // vecvadd are add_scaled's multiply and add; the sparse products are shared), so one
-  // prediction differs only by the Blackfin target's state_jacobians and its three RK4
-  // forward_dynamics calls (stage 1 reuses the step's M, C, N); the correction calls no model
-  // function and is the same; the step differs by the prediction's difference (its
+  // prediction differs only by the Blackfin target's state_jacobians and its four RK4
+  // forward_dynamics calls (control/ekf.hpp: every stage from the forward dynamics); the
+  // correction calls no model function and is the same; the step differs by the prediction's difference (its
   // dynamics_terms is the same generated code in both targets).
   const RunResult r = run_mbgen(args({"profile", example("pendulum2.json"), "--json"}, kQuick));
   ASSERT_EQ(r.code, 0) << describe(r);
@@ -405,7 +405,7 @@ TEST(ProfileCommand, BlackfinCountsDifferFromPortableOnlyByTheGeneratedFunctions
   for (const std::string key : {"add", "mul", "div", "trig", "sqrt"}) {
     const long model_difference =
         field(b.at("state_jacobians"), key) - field(p.at("state_jacobians"), key) +
-        3 * (field(b.at("forward_dynamics"), key) - field(p.at("forward_dynamics"), key));
+        4 * (field(b.at("forward_dynamics"), key) - field(p.at("forward_dynamics"), key));
     for (int i : {5, 7})
       EXPECT_EQ(fs.at(i).at("blackfin_ops").at(key).get<long>() -
                     fs.at(i).at("ops").at(key).get<long>(),
@@ -511,14 +511,18 @@ TEST(ProfileCommand, CortexM4CyclesComeFromQemuWhenAvailable) {
     EXPECT_EQ(f.at("cortex_m4_source"), "qemu") << name;
     count[name] = f.at("cortex_m4_instructions").get<long>();
     EXPECT_GT(count[name], 0) << name;
-    EXPECT_EQ(f.at("cortex_m4_cycles").get<double>(), static_cast<double>(count[name])) << name;
+    // Cycles are the instructions weighted by the Cortex-M4 manual's counts (docs/targets.md):
+    // none takes less than one cycle, none more than 17 (a load or store of 16 registers).
+    const double cycles = f.at("cortex_m4_cycles").get<double>();
+    EXPECT_GE(cycles, static_cast<double>(count[name])) << name;
+    EXPECT_LE(cycles, 17.0 * static_cast<double>(count[name])) << name;
   }
   // The numeric fallback's counts beside the generated code's, for the model functions only.
   std::map<std::string, long> numeric;
   for (const json& f : j.at("functions")) {
     const std::string name = f.at("name");
     const json& n = f.at("cortex_m4_cycles_numeric");
-    if (name == "ekf_predict" || name == "ekf_correct" || name == "control_step") {
+    if (name.rfind("ekf_", 0) == 0 || name.rfind("control_step", 0) == 0) {   // also *_dense
       EXPECT_TRUE(n.is_null()) << name;
     } else {
       ASSERT_TRUE(n.is_number_integer()) << name;

@@ -54,7 +54,7 @@ mbgen_m4_image(mbgen_profile profile mbgen_firmware ${MBGEN_BOARD_DIR}/profile.c
 target_compile_definitions(mbgen_profile PRIVATE MBGEN_PREFIX=${MBGEN_PREFIX}
                            MBGEN_MODEL_HEADER="${MBGEN_MODEL_HEADER_NAME}")
 
-mbgen_m4_image(mbgen_numeric_check numeric_check ${MBGEN_BOARD_DIR}/numeric_check.c
+mbgen_m4_image(mbgen_numeric_check numeric_check mbgen_firmware ${MBGEN_BOARD_DIR}/numeric_check.c
                ${MBGEN_SEMIHOSTING})
 # The control step again, built with the dense filter; linked before mbgen_firmware, whose
 # model (and nothing else: every other symbol is already defined) it takes from there.
