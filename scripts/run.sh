@@ -21,7 +21,7 @@ scenario=("$@")
 topology="$(cd "$(dirname "$topology")" && pwd)/$(basename "$topology")"
 
 "$root/scripts/build.sh" mbgen
-mbgen="$root/build/generator/mbgen"
+mbgen="$root/build/cli/mbgen"
 
 echo
 echo "== mbgen check $topology   (validate the file, one-line summary)"
@@ -31,15 +31,13 @@ echo
 echo "== mbgen describe $topology   (the resolved model: modules, joints, axes at q = 0)"
 "$mbgen" describe "$topology"
 
-# The firmware's prefix is the model's name as a C identifier; the folder is named after it.
-prefix="$("$mbgen" describe "$topology" --json |
-          sed -n 's/^ *"name": *"\(.*\)",*$/\1/p' | head -1 | sed 's/[^A-Za-z0-9_]/_/g')"
-[[ "$prefix" =~ ^[0-9] ]] && prefix="m_$prefix"
-out="$root/out/firmware/$prefix"
+out="$root/out/firmware/$(basename "$topology" .json)"
 echo
 echo "== mbgen $topology -o $out ${scenario[*]}"
 echo "   (the firmware folder: computed torque with the EKF at 1 kHz, float; docs/firmware.md)"
 "$mbgen" "$topology" -o "$out" "${scenario[@]}"
+# The prefix of the folder's programs: the model's name as a C identifier (mbgen_firmware.cmake).
+prefix="$(sed -n 's/^set(MBGEN_FW_PREFIX \(.*\))$/\1/p' "$out/mbgen_firmware.cmake")"
 
 echo
 echo "== host build of the folder, run against the plant for 2 s, beside mbgen simulate"

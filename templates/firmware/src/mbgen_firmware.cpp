@@ -45,12 +45,13 @@ bool valid_module(int module) { return module >= 0 && module < kModules; }
 
 // The covariances of mbgen_config.hpp on the filter. The host checked them
 // (sim::controller_setup): the filter refuses none of them.
-bool configure_filter(mbgen::control::Ekf<Scalar, kDof>& ekf) {
+#if !defined(MBGEN_FW_DENSE_EKF)
+bool configure_filter(Filter& ekf) {
   return ekf.set_coupling(config::kEkfComponent) && ekf.set_process_noise(config::kEkfQ) &&
          ekf.set_initial_covariance(config::kEkfP0) && ekf.set_measurement_noise(config::kEkfR);
 }
-#if defined(MBGEN_FW_DENSE_EKF)
-bool configure_filter(Filter& ekf) {
+#else
+bool configure_filter(Filter& ekf) {   // the dense filter has no coupling blocks
   ekf.set_process_noise(config::kEkfQ);
   ekf.set_initial_covariance(config::kEkfP0);
   ekf.set_measurement_noise(config::kEkfR);
