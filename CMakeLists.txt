@@ -42,25 +42,34 @@ endif()
 add_library(mbgen_warnings INTERFACE)
 target_compile_options(mbgen_warnings INTERFACE -Wall -Wextra $<$<BOOL:${MBGEN_WERROR}>:-Werror>)
 
+# Fuzzing (docs/fuzzing.md): clang, the runtime and the fuzz targets only, all instrumented,
+# under ASan and UBSan unless MBGEN_SANITIZE names others.
+option(MBGEN_FUZZ "Build only the runtime and the libFuzzer targets (needs clang)" OFF)
+if(MBGEN_FUZZ AND NOT MBGEN_SANITIZE)
+  set(MBGEN_SANITIZE address,undefined)
+endif()
+
 # Sanitizers (docs/architecture.md): every target of this directory and below, compiled and
-# linked with them; a report aborts the program, so a test that triggers one fails.
+# linked with them; a report aborts the program, so a test that triggers one fails. The one
+# set of sanitizer flags, for scripts/test-sanitize.sh and the fuzz targets alike.
 if(MBGEN_SANITIZE)
   add_compile_options(-fsanitize=${MBGEN_SANITIZE} -fno-sanitize-recover=all
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${MBGEN_SANITIZE})
+  # GCC's flow analysis under ASan reports uninitialised values inside libstdc++ (std::regex,
+  # std::function) that are not; the unsanitised -Werror build keeps the warning.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
 endif()
 
 include(cmake/EmbedFiles.cmake)
 
-# Fuzzing (docs/fuzzing.md): clang, the runtime and the fuzz targets only, all instrumented.
-option(MBGEN_FUZZ "Build only the runtime and the libFuzzer targets (needs clang)" OFF)
 if(MBGEN_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "MBGEN_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
-                      -fno-omit-frame-pointer -g)
-  add_link_options(-fsanitize=address,undefined)
+  add_compile_options(-fsanitize=fuzzer-no-link -g)   # coverage for libFuzzer, everywhere
   add_subdirectory(runtime)
   add_subdirectory(fuzz)
   return()

@@ -1,8 +1,8 @@
-# libFuzzer targets (clang's -fsanitize=fuzzer) under ASan and UBSan: the topology reader, the
-# resolved-model reader and the command line's value parsers. Configured by the top-level
-# MBGEN_FUZZ option, which builds only the runtime and these; scripts/fuzz.sh runs them
-# (docs/fuzzing.md).
-set(MBGEN_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
+# libFuzzer targets (clang's -fsanitize=fuzzer): the topology reader, the resolved-model reader
+# and the command line's value parsers. Configured by the top-level MBGEN_FUZZ option, which
+# builds only the runtime and these, every object under the sanitizers of MBGEN_SANITIZE (ASan
+# and UBSan by default); scripts/fuzz.sh runs them (docs/fuzzing.md).
+set(MBGEN_FUZZ_FLAGS -fsanitize=fuzzer)
 
 function(mbgen_fuzz_target name)
   add_executable(${name} ${ARGN})

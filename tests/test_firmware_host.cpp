@@ -8,6 +8,7 @@
 #include "mbgen/topology/model_io.hpp"
 #include "mbgen/dynamics/numeric_model.hpp"
 #include "mbgen/simulation/simulation.hpp"
+#include "support/csv.hpp"
 #include "support/process.hpp"
 
 #include <fmt/format.h>
@@ -111,32 +112,7 @@ const Built& built(const std::string& key, const Scenario& s, const std::string&
   return b;
 }
 
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<double>> rows;
-};
-
-Csv parse_csv(const std::string& text) {
-  Csv c;
-  std::istringstream in(text);
-  std::string line;
-  bool first = true;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream cells_in(line);
-    std::string cell;
-    while (std::getline(cells_in, cell, ',')) cells.push_back(cell);
-    if (first) {
-      c.header = cells;
-      first = false;
-      continue;
-    }
-    std::vector<double> row;
-    for (const std::string& x : cells) row.push_back(std::strtod(x.c_str(), nullptr));
-    c.rows.push_back(row);
-  }
-  return c;
-}
+using Csv = mbgen::testing::CsvTable;
 
 // Angles (q_des, q, y, q_est) in rad; velocities and torques with their own tolerance.
 struct Tolerance {
@@ -176,7 +152,7 @@ Csv run_host(const Built& b, const Scenario& s, const std::string& key) {
   const fs::path csv = scratch() / (key + "-host.csv");
   const RunResult r = run(with({b.host.string()}, with(s.plant, {"--csv", csv.string()})));
   EXPECT_EQ(r.code, 0) << describe(r);
-  return parse_csv(read_text(csv));
+  return mbgen::testing::parse_csv_table(read_text(csv));
 }
 
 Csv run_simulate(const Scenario& s, const std::string& key) {
@@ -185,7 +161,7 @@ Csv run_simulate(const Scenario& s, const std::string& key) {
       run(with({MBGEN_EXE, "simulate", s.topology},
                with(s.controller, with(s.plant, {"--csv", csv.string()}))));
   EXPECT_EQ(r.code, 0) << describe(r);
-  return parse_csv(read_text(csv));
+  return mbgen::testing::parse_csv_table(read_text(csv));
 }
 
 // Warnings from the firmware's own sources and the host main (the generated model's are the
