@@ -39,6 +39,7 @@ struct SimulateOptions {
   bool floating_base = false, ground = false, wheels = false;
   double friction = 0.8;
   CLI::Option* friction_option = nullptr;
+  std::vector<std::string> reconfigure, also;
 };
 
 // The plant of the options: empty for the numeric one (the simulator's default). Throws
@@ -141,6 +142,76 @@ void write_outputs(const SimulateOptions& o, const sim::SimulationResult& result
   output.commit();
 }
 
+// --reconfigure T:FILE, each: the time and the topology, checked against the one before it
+// (docs/reconfiguration.md). Throws UsageError naming the argument, InputError for a bad file.
+std::vector<sim::ReconfigurationEvent> parse_reconfigurations(const SimulateOptions& o,
+                                                             const ResolvedModel& model) {
+  std::vector<sim::ReconfigurationEvent> events;
+  const ResolvedModel* previous = &model;
+  for (const std::string& text : o.reconfigure) {
+    const auto colon = text.find(':');
+    if (colon == std::string::npos || colon == 0 || colon + 1 == text.size())
+      throw UsageError(fmt::format("--reconfigure: \"{}\" is not T:FILE (e.g. 1.0:snake6.json)",
+                                   text));
+    const std::string file = text.substr(colon + 1);
+    sim::ReconfigurationEvent event;
+    event.t = parse_vector("--reconfigure (time)", text.substr(0, colon), 1)(0);
+    if (!(event.t > 0.0) || !(event.t < o.duration))
+      throw UsageError(fmt::format("--reconfigure {}: the time must lie within the run "
+                                   "(0 < T < --duration {})", text, o.duration));
+    if (!events.empty() && !(event.t > events.back().t))
+      throw UsageError(fmt::format("--reconfigure {}: events must come in time order", text));
+    event.model = std::make_shared<const ResolvedModel>(load_model(file));
+    const std::string problem = sim::reconfiguration_problem(*previous, *event.model);
+    if (!problem.empty())
+      throw UsageError(fmt::format("--reconfigure {}: {} cannot follow {}: {}", text, file,
+                                   previous->name, problem));
+    previous = event.model.get();
+    events.push_back(event);
+  }
+  return events;
+}
+
+// With --model generated the run stands for a firmware built for FILE and every --also: a
+// topology among them gets its generated model (compiled and loaded once), any other the
+// numeric runtime.
+sim::ControllerModelSource controller_models(const SimulateOptions& o, const ResolvedModel& model,
+                                             const generator::GenerateOptions& generate) {
+  if (o.model != "generated") return nullptr;
+  auto known = std::make_shared<std::vector<std::shared_ptr<const ResolvedModel>>>();
+  known->push_back(std::make_shared<const ResolvedModel>(model));
+  for (const std::string& file : o.also)
+    known->push_back(std::make_shared<const ResolvedModel>(load_model(file)));
+  return [known, generate](const ResolvedModel& target) {
+    std::vector<const ResolvedModel*> list;
+    for (const auto& m : *known) list.push_back(m.get());
+    sim::ControllerModelChoice choice;
+    if (sim::known_topology(list, target) < 0) {
+      auto numeric = std::make_shared<const NumericModel>(target);
+      choice.model = control::ModelRef<double>(*numeric);
+      choice.owner = numeric;
+      return choice;
+    }
+    std::shared_ptr<const generator::CompiledModel> compiled =
+        generator::CompiledModel::build(target, generate);
+    choice.model = control::ModelRef<double>(*compiled);
+    choice.kind = "generated";
+    choice.owner = compiled;
+    return choice;
+  };
+}
+
+void refuse_reconfiguration_options(const SimulateOptions& o) {
+  if (!o.also.empty() && o.model != "generated")
+    throw UsageError("--also names the topologies a firmware has generated code for: it applies "
+                     "to --model generated only");
+  if (!o.also.empty() && o.reconfigure.empty())
+    throw UsageError("--also applies with --reconfigure only");
+  if (!o.reconfigure.empty() && o.plant != "numeric")
+    throw UsageError("--reconfigure needs the numeric plant: the MuJoCo plant cannot change the "
+                     "organism during a run (docs/reconfiguration.md)");
+}
+
 template <typename ControllerModel>
 sim::SimulationResult run_scenario(const ResolvedModel& model, const ControllerModel& controller,
                                    const sim::Scenario& scenario) {
@@ -170,7 +241,9 @@ int run_simulate(const SimulateOptions& o) {
   for (const std::string& text : o.disturbances)
     s.disturbances.push_back(parse_disturbance(text, model));
   s.trajectory = make_trajectory(so, model);
+  refuse_reconfiguration_options(o);
   s.plant = make_plant(o, model);
+  s.reconfigurations = parse_reconfigurations(o, model);
 
 #ifdef MBGEN_WITH_MUJOCO
   // A joint the free base replaced is passive: held where it starts, no gains (docs/plant.md).
@@ -187,6 +260,7 @@ int run_simulate(const SimulateOptions& o) {
     generator::GenerateOptions generate;
     generate.target = o.target == "blackfin" ? generator::Target::Blackfin
                                              : generator::Target::Portable;
+    s.controller_models = controller_models(o, model, generate);
     const auto compiled = generator::CompiledModel::build(model, generate);
     result = run_scenario(model, *compiled, s);
     model_label = std::string("generated (") + generator::target_name(generate.target) + ")";
@@ -255,6 +329,18 @@ void add_simulate_command(CLI::App& root, Commands& commands) {
       app->add_option("--target", o->target, "The generated code's target with --model generated")
       ->check(CLI::IsMember({"portable", "blackfin"}))
       ->capture_default_str();
+  app->add_option("--reconfigure", o->reconfigure,
+                  "At time T the organism becomes the topology of FILE (modules keep their ids: "
+                  "it docks or undocks modules); the plant, the controller and the trajectory "
+                  "switch (docs/reconfiguration.md); repeatable, in time order")
+      ->type_name("T:FILE")
+      ->expected(1, -1);
+  app->add_option("--also", o->also,
+                  "With --model generated and --reconfigure: a topology the firmware also has "
+                  "generated code for; a reconfiguration to it runs its generated model, to any "
+                  "other topology the numeric runtime; repeatable")
+      ->type_name("FILE")
+      ->expected(1, -1);
   app->add_option("--plant", o->plant, "numeric (the runtime by RK4: fixed base, no ground) or "
                                        "mujoco (MuJoCo on the organism's MJCF, docs/plant.md)")
       ->check(CLI::IsMember({"numeric", "mujoco"}))

@@ -20,6 +20,100 @@
 
 namespace mbgen::sim {
 
+namespace {
+
+// Column i's metrics over the rows where the joint is present (all rows without
+// reconfigurations, computed as they always were).
+void column_metrics(const SimulationResult& r, const Eigen::MatrixXd& e, int i, double t_last,
+                    Metrics& m) {
+  const int rows = r.samples();
+  int present = 0, steady_rows = 0;
+  double squares = 0.0;
+  for (int k = 0; k < rows; ++k) {
+    if (std::isnan(e(k, i))) continue;
+    ++present;
+    squares += e(k, i) * e(k, i);
+    if (r.t[static_cast<std::size_t>(k)] >= t_last) {
+      m.steady_state_error(i) += e(k, i);
+      ++steady_rows;
+    }
+  }
+  if (steady_rows > 0 && !r.diverged) {
+    m.steady_state_error(i) /= steady_rows;
+  } else {
+    m.steady_state_error(i) = HUGE_VAL;
+  }
+  if (present == rows) {
+    m.rms_error(i) = std::sqrt(e.col(i).squaredNorm() / rows);
+    m.max_error(i) = e.col(i).maxCoeff();
+    m.peak_torque(i) = r.tau.col(i).cwiseAbs().maxCoeff();
+    return;
+  }
+  m.rms_error(i) = present ? std::sqrt(squares / present) : HUGE_VAL;
+  m.max_error(i) = m.peak_torque(i) = present ? 0.0 : HUGE_VAL;
+  for (int k = 0; k < rows; ++k) {
+    if (std::isnan(e(k, i))) continue;
+    m.max_error(i) = std::max(m.max_error(i), e(k, i));
+    m.peak_torque(i) = std::max(m.peak_torque(i), std::abs(r.tau(k, i)));
+  }
+}
+
+DisturbanceMetric disturbance_metric(const SimulationResult& r, const Scenario& scenario,
+                                     const Eigen::MatrixXd& e, const Disturbance& dist) {
+  const int rows = r.samples();
+  DisturbanceMetric dm;
+  dm.disturbance = dist;
+  // The window: from the sample that applied it to the next disturbance of the same joint.
+  double t_end = HUGE_VAL;
+  for (const Disturbance& other : scenario.disturbances)
+    if (other.joint == dist.joint && other.t > dist.t) t_end = std::min(t_end, other.t);
+  const double eps = 1e-9 * scenario.control_dt;
+  int first = -1, last = -1, last_above = -1;
+  for (int k = 0; k < rows; ++k) {
+    const double t = r.t[static_cast<std::size_t>(k)];
+    if (t < dist.t - eps || t >= t_end - eps) continue;
+    if (first < 0) first = k;
+    last = k;
+    if (e(k, dist.joint) >= 0.1 * std::abs(dist.delta)) last_above = k;
+  }
+  if (first >= 0 && last_above != last && !(r.diverged && last == rows - 1)) {
+    const int settled = last_above < 0 ? first : last_above + 1;
+    dm.recovery_time = r.t[static_cast<std::size_t>(settled)] - dist.t;
+    if (*dm.recovery_time < 0.0) dm.recovery_time = 0.0;
+  }
+  return dm;
+}
+
+ReconfigurationMetric reconfiguration_metric(const SimulationResult& r, const Eigen::MatrixXd& e,
+                                             std::size_t event) {
+  const ReconfigurationRecord& rec = r.reconfigurations[event];
+  const long rows = r.samples();
+  const long k0 = rec.sample;
+  const long end = event + 1 < r.reconfigurations.size()
+                       ? std::min(rows, r.reconfigurations[event + 1].sample)
+                       : rows;
+  ReconfigurationMetric m;
+  m.torque_step = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(rec.persisting.size()));
+  long last_above = -1;
+  for (std::size_t p = 0; p < rec.persisting.size(); ++p) {
+    const int c = rec.persisting[p];
+    m.persisting.push_back(r.joint_names[static_cast<std::size_t>(c)]);
+    if (k0 >= rows || k0 < 1) continue;
+    m.torque_step(static_cast<Eigen::Index>(p)) = std::abs(r.tau(k0, c) - r.tau(k0 - 1, c));
+    const double threshold = e(k0 - 1, c) + kRecoveryMargin;
+    for (long k = k0; k < end; ++k)
+      if (!(e(k, c) < threshold)) last_above = std::max(last_above, k);
+  }
+  const bool never = last_above == end - 1 || k0 >= rows || (r.diverged && end == rows);
+  if (!never) {
+    const long settled = last_above < 0 ? k0 : last_above + 1;
+    m.recovery_time = r.t[static_cast<std::size_t>(settled)] - rec.t;
+  }
+  return m;
+}
+
+}  // namespace
+
 Metrics compute_metrics(const SimulationResult& r, const Scenario& scenario) {
   const int n = r.dof();
   const int rows = r.samples();
@@ -31,56 +125,33 @@ Metrics compute_metrics(const SimulationResult& r, const Scenario& scenario) {
   if (rows == 0) return m;
   const Eigen::MatrixXd e = (r.q_des - r.q).cwiseAbs();
   // The last 10 % of the run (of the planned duration; a diverged run has no steady state).
-  const double t_last = 0.9 * scenario.duration;
-  int steady_rows = 0;
-  for (int k = 0; k < rows; ++k) {
-    if (r.t[static_cast<std::size_t>(k)] >= t_last - 1e-9 * scenario.control_dt) {
-      m.steady_state_error += e.row(k).transpose();
-      ++steady_rows;
-    }
-  }
-  if (steady_rows > 0 && !r.diverged) {
-    m.steady_state_error /= steady_rows;
-  } else {
-    m.steady_state_error.setConstant(HUGE_VAL);
-  }
-  for (int i = 0; i < n; ++i) {
-    m.rms_error(i) = std::sqrt(e.col(i).squaredNorm() / rows);
-    m.max_error(i) = e.col(i).maxCoeff();
-    m.peak_torque(i) = r.tau.col(i).cwiseAbs().maxCoeff();
-  }
-  for (std::size_t d = 0; d < scenario.disturbances.size(); ++d) {
-    const Disturbance& dist = scenario.disturbances[d];
-    DisturbanceMetric dm;
-    dm.disturbance = dist;
-    // The window: from the sample that applied it to the next disturbance of the same joint.
-    double t_end = HUGE_VAL;
-    for (const Disturbance& other : scenario.disturbances)
-      if (other.joint == dist.joint && other.t > dist.t) t_end = std::min(t_end, other.t);
-    const double eps = 1e-9 * scenario.control_dt;
-    int first = -1, last = -1, last_above = -1;
-    for (int k = 0; k < rows; ++k) {
-      const double t = r.t[static_cast<std::size_t>(k)];
-      if (t < dist.t - eps || t >= t_end - eps) continue;
-      if (first < 0) first = k;
-      last = k;
-      if (e(k, dist.joint) >= 0.1 * std::abs(dist.delta)) last_above = k;
-    }
-    if (first >= 0 && last_above != last && !(r.diverged && last == rows - 1)) {
-      const int settled = last_above < 0 ? first : last_above + 1;
-      dm.recovery_time = r.t[static_cast<std::size_t>(settled)] - dist.t;
-      if (*dm.recovery_time < 0.0) dm.recovery_time = 0.0;
-    }
-    m.disturbances.push_back(dm);
-  }
+  const double t_last = 0.9 * scenario.duration - 1e-9 * scenario.control_dt;
+  for (int i = 0; i < n; ++i) column_metrics(r, e, i, t_last, m);
+  for (const Disturbance& dist : scenario.disturbances)
+    m.disturbances.push_back(disturbance_metric(r, scenario, e, dist));
+  for (std::size_t event = 0; event < r.reconfigurations.size(); ++event)
+    m.reconfigurations.push_back(reconfiguration_metric(r, e, event));
   return m;
 }
 
+namespace {
+
+// A CSV cell: 12 significant digits, empty where the joint is absent (NaN).
+void csv_cell(fmt::memory_buffer& line, double v) {
+  if (std::isnan(v)) return;
+  fmt::format_to(std::back_inserter(line), "{:.12g}", v);
+}
+
+}  // namespace
+
 std::string csv_text(const SimulationResult& r) {
   const int n = r.dof();
+  // Column blocks by joint index; across reconfigurations, where indices change, by module id.
+  const bool by_id = !r.reconfigurations.empty();
   std::string out = "t";
   for (int i = 0; i < n; ++i) {
-    out += fmt::format(",q_des_{0},q_{0},qd_{0},y_{0},q_est_{0},qd_est_{0},tau_{0}", i);
+    const std::string key = by_id ? r.joint_names[static_cast<std::size_t>(i)] : std::to_string(i);
+    out += fmt::format(",q_des_{0},q_{0},qd_{0},y_{0},q_est_{0},qd_est_{0},tau_{0}", key);
   }
   out += '\n';
   fmt::memory_buffer line;
@@ -88,9 +159,11 @@ std::string csv_text(const SimulationResult& r) {
     line.clear();
     fmt::format_to(std::back_inserter(line), "{:.12g}", r.t[static_cast<std::size_t>(k)]);
     for (int i = 0; i < n; ++i) {
-      fmt::format_to(std::back_inserter(line), ",{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},"
-                     "{:.12g}", r.q_des(k, i), r.q(k, i), r.qd(k, i), r.y(k, i), r.q_est(k, i),
-                     r.qd_est(k, i), r.tau(k, i));
+      for (const Eigen::MatrixXd* m :
+           {&r.q_des, &r.q, &r.qd, &r.y, &r.q_est, &r.qd_est, &r.tau}) {
+        line.push_back(',');
+        csv_cell(line, (*m)(k, i));
+      }
     }
     line.push_back('\n');
     out.append(line.data(), line.size());
@@ -126,6 +199,29 @@ std::string json_string(const std::string& text) {
   return s + "\"";
 }
 
+std::string json_strings(const std::vector<std::string>& names) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + json_string(names[i]);
+  return s + "]";
+}
+
+// "joints" (the columns: module ids) and "reconfigurations" (docs/simulation-output.md).
+std::string json_reconfigurations(const Metrics& m, const SimulationResult& r) {
+  std::string out = fmt::format("  \"joints\": {},\n  \"reconfigurations\": [",
+                                json_strings(r.joint_names));
+  for (std::size_t e = 0; e < r.reconfigurations.size(); ++e) {
+    const ReconfigurationRecord& rec = r.reconfigurations[e];
+    const ReconfigurationMetric& rm = m.reconfigurations[e];
+    out += fmt::format(
+        "{}\n    {{ \"t\": {}, \"from\": {}, \"to\": {}, \"model\": {}, \"dof_before\": {}, "
+        "\"dof_after\": {}, \"persisting\": {}, \"torque_step\": {}, \"recovery_time\": {} }}",
+        e ? "," : "", json_double(rec.t), json_string(rec.from), json_string(rec.to),
+        json_string(rec.model), rec.dof_before, rec.dof_after, json_strings(rm.persisting),
+        json_array(rm.torque_step), rm.recovery_time ? json_double(*rm.recovery_time) : "null");
+  }
+  return out + "\n  ],\n";
+}
+
 }  // namespace
 
 std::string json_summary(const Metrics& m, const Scenario& s, const SimulationResult& r,
@@ -148,6 +244,7 @@ std::string json_summary(const Metrics& m, const Scenario& s, const SimulationRe
                        dm.recovery_time ? json_double(*dm.recovery_time) : "null");
   }
   out += m.disturbances.empty() ? "],\n" : "\n  ],\n";
+  if (!r.reconfigurations.empty()) out += json_reconfigurations(m, r);
   out += fmt::format("  \"required_torque\": {},\n", json_array(r.feasibility.required_torque));
   out += fmt::format("  \"feasible\": {},\n", r.feasibility.feasible ? "true" : "false");
   out += fmt::format("  \"control_dt\": {},\n", json_double(s.control_dt));
@@ -218,6 +315,17 @@ std::string metrics_table(const Metrics& m, const Scenario& s, const SimulationR
                                           : std::string("not recovered (error stays above 10 %)"));
     }
   }
+  for (std::size_t e = 0; e < r.reconfigurations.size(); ++e) {
+    const ReconfigurationRecord& rec = r.reconfigurations[e];
+    const ReconfigurationMetric& rm = m.reconfigurations[e];
+    out += fmt::format("\n  reconfiguration at t = {} s: {} ({} joints) -> {} ({} joints), "
+                       "controller model {}; largest torque step {:.4g} N m; {}\n",
+                       rec.t, rec.from, rec.dof_before, rec.to, rec.dof_after, rec.model,
+                       rm.torque_step.size() ? rm.torque_step.maxCoeff() : 0.0,
+                       rm.recovery_time ? fmt::format("tracking recovered in {:.3f} s",
+                                                      *rm.recovery_time)
+                                        : std::string("tracking NOT recovered"));
+  }
   if (r.local) {
     const LocalDesign& d = *r.local;
     out += fmt::format("\n  local stabilization at q_s = [{}]: Hautus test {} (rank of "
@@ -254,6 +362,10 @@ std::string gnuplot_script(const SimulationResult& r, const std::string& csv_pat
   for (const Disturbance& d : r.disturbances_applied) {
     arrows += fmt::format("set arrow from {0:.9g}, graph 0 to {0:.9g}, graph 1 nohead dt 2 lw 1.5 "
                           "lc rgb '#d62728'\n", d.t);
+  }
+  for (const ReconfigurationRecord& rec : r.reconfigurations) {   // solid grey: the topology
+    arrows += fmt::format("set arrow from {0:.9g}, graph 0 to {0:.9g}, graph 1 nohead lw 1.5 "
+                          "lc rgb '#7f7f7f'\n", rec.t);
   }
   auto column = [](int joint, int offset) { return 2 + 7 * joint + offset; };
   for (int i = 0; i < n; ++i) {

@@ -29,12 +29,20 @@ void NumericPlant::start(const detail::Setup& setup, const Scenario& scenario, E
 
 void NumericPlant::advance(const double* tau, Eigen::VectorXd& q, Eigen::VectorXd& qd) {
   const auto forward_dynamics = [this](const double* a, const double* b, const double* u,
-                                       double* qdd) { model_.forward_dynamics(a, b, u, qdd); };
+                                       double* qdd) { model_->forward_dynamics(a, b, u, qdd); };
   for (long s = 0; s < substeps_; ++s) {
     plant::rk4_step<kMaxDof>(forward_dynamics, static_cast<int>(q.size()), dt_, tau, q.data(),
                              qd.data());
     keep_within(lower_, upper_, q, qd);
   }
+}
+
+void NumericPlant::switch_topology(const ResolvedModel& model, const detail::Setup& setup,
+                                   Eigen::VectorXd& q, Eigen::VectorXd& qd) {
+  model_ = std::make_unique<NumericModel>(model);
+  lower_ = setup.lower;
+  upper_ = setup.upper;
+  keep_within(lower_, upper_, q, qd);
 }
 
 void NumericPlant::displace(int joint, double delta, Eigen::VectorXd& q, Eigen::VectorXd& qd) {

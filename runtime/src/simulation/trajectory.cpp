@@ -4,6 +4,7 @@
 #include "mbgen/control/trajectory_table.hpp"
 
 #include <cmath>
+#include <limits>
 
 namespace mbgen::sim {
 
@@ -39,6 +40,20 @@ TrajectoryTable zero_table(int n) {
   return t;
 }
 
+// The pattern of a trajectory of `kind` from its own table, no joint ramping in.
+Pattern make_pattern(const char* kind, const TrajectoryTable& rows, double amplitude, double omega,
+                     double phase, double knee_offset) {
+  Pattern p;
+  p.kind = kind;
+  p.amplitude = amplitude;
+  p.omega = omega;
+  p.phase = phase;
+  p.knee_offset = knee_offset;
+  p.rows = rows;
+  p.ramp_start.assign(rows.step.size(), -std::numeric_limits<double>::infinity());
+  return p;
+}
+
 class StepTrajectory : public Trajectory {
  public:
   StepTrajectory(int n, double amplitude, double t_step)
@@ -64,6 +79,9 @@ class StepTrajectory : public Trajectory {
     t.t_step = t_step_;
     t.start_at_rest = true;
     return t;
+  }
+  std::optional<Pattern> pattern() const override {
+    return make_pattern("step", *table(), amplitude_, 0.0, 0.0, 0.0);
   }
 
  private:
@@ -95,6 +113,9 @@ class SineTrajectory : public Trajectory {
       t.phase[k] = -(i * phase_);
     }
     return t;
+  }
+  std::optional<Pattern> pattern() const override {
+    return make_pattern("sine", *table(), amplitude_, omega_, phase_, 0.0);
   }
 
  private:
@@ -145,6 +166,9 @@ class GaitTrajectory : public Trajectory {
     }
     return t;
   }
+  std::optional<Pattern> pattern() const override {
+    return make_pattern("gait", *table(), amplitude_, omega_, phase_, knee_offset_);
+  }
 
  private:
   int n_;
@@ -152,7 +176,31 @@ class GaitTrajectory : public Trajectory {
   double amplitude_, omega_, phase_, knee_offset_;
 };
 
+// A pattern's table with its joints' ramp-in (after a reconfiguration).
+class PatternTrajectory : public Trajectory {
+ public:
+  explicit PatternTrajectory(Pattern pattern) : p_(std::move(pattern)) {}
+  std::string name() const override { return p_.kind; }
+  int dof() const override { return static_cast<int>(p_.rows.step.size()); }
+  void evaluate(double t, double* q, double* qd, double* qdd) const override {
+    evaluate_table(p_.rows, t, q, qd, qdd);
+    for (std::size_t i = 0; i < p_.ramp_start.size(); ++i)
+      control::ramp_in(p_.ramp_start[i], p_.ramp_duration, t, q[i], qd[i], qdd[i]);
+  }
+  Eigen::VectorXd operating_point() const override {
+    return Eigen::Map<const Eigen::VectorXd>(p_.rows.step.data(), dof());
+  }
+  std::optional<Pattern> pattern() const override { return p_; }
+
+ private:
+  Pattern p_;
+};
+
 }  // namespace
+
+std::shared_ptr<Trajectory> pattern_trajectory(Pattern pattern) {
+  return std::make_shared<PatternTrajectory>(std::move(pattern));
+}
 
 TrajectoryDefaults trajectory_defaults(const std::string& trajectory) {
   TrajectoryDefaults d;

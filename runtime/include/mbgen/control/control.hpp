@@ -12,14 +12,17 @@
 //      next step's EKF prediction reuses them for its first RK4 stage;
 //   3. the law, then the effort clamp; the anti-windup flags for the next step.
 //
-// Templated on the model (NumericModel, a generated model wrapper, CompiledModel) and the
-// filter (control/ekf.hpp's Ekf; control/ekf_dense.hpp's DenseEkf, the first version, for
-// comparison). C++11, no heap, no exceptions: this is the code the firmware compiles.
+// Templated on the model (NumericModel, a generated model wrapper, CompiledModel, or
+// ModelRef<T>, which is any of them behind one type) and the filter (control/ekf.hpp's Ekf;
+// control/ekf_dense.hpp's DenseEkf, the first version, for comparison). reconfigure() swaps the
+// model at a change of topology without a bump (docs/reconfiguration.md; with the block filter).
+// C++11, no heap, no exceptions: this is the code the firmware compiles.
 #pragma once
 
 #include "mbgen/control/ekf.hpp"
 #include "mbgen/control/matrix.hpp"
 #include "mbgen/control/model_interface.hpp"
+#include "mbgen/control/model_ref.hpp"
 #include "mbgen/control/names.hpp"
 #include "mbgen/control/strategies.hpp"
 
@@ -53,6 +56,41 @@ inline bool parse_estimator(const char* name, EstimatorKind* kind) {
   return row != 0;
 }
 
+namespace control_detail {
+// How Control holds its model: a model by pointer (it must outlive the controller), a ModelRef
+// by value (it is itself the pointer, so a temporary handle may be passed).
+template <typename Model>
+struct ModelSlot {
+  const Model* model;
+  ModelSlot() : model(0) {}
+  void set(const Model& m) { model = &m; }
+  const Model& get() const { return *model; }
+};
+template <typename T>
+struct ModelSlot<ModelRef<T> > {
+  ModelRef<T> model;
+  void set(const ModelRef<T>& m) { model = m; }
+  const ModelRef<T>& get() const { return model; }
+};
+}  // namespace control_detail
+
+/// What a reconfiguration brings (Control::reconfigure), for the new model's n joints; every
+/// array is read during the call only.
+template <typename T, int MaxDof>
+struct Reconfiguration {
+  const int* previous_index;   // per joint: its index before the event, or -1 for a new joint
+  const T* lower;              // software limits and effort limits (HUGE_VAL for none)
+  const T* upper;
+  const T* effort;
+  const Gains<T, MaxDof>* gains;   // the new model's (default_gains at the new operating point)
+  // The EKF's (ignored without it): components as Ekf::set_coupling, Q and P0 (2n x 2n), R
+  // (n x n, diagonal), all row-major.
+  const int* coupling;
+  const T* Q;
+  const T* P0;
+  const T* R;
+};
+
 template <typename Model, int MaxDof, typename T = typename Model::Scalar,
           typename Filter = Ekf<T, MaxDof> >
 class Control {
@@ -60,8 +98,8 @@ class Control {
   typedef T Scalar;
   typedef Filter FilterType;
 
-  Control() : model_(0), n_(0), h_(0), estimator_(kNoEstimator), limit_tolerance_(T(1e-3)),
-              first_(true), has_initial_(false) {}
+  Control() : n_(0), h_(0), estimator_(kNoEstimator), limit_tolerance_(T(1e-3)),
+              first_(true), has_initial_(false), predicted_(false) {}
 
   /// Binds the model (which must outlive this object), sizes everything for its degrees of
   /// freedom and sets the sample time h (s). Limits default to none; gains to zero. Returns
@@ -69,7 +107,7 @@ class Control {
   bool init(const Model& model, StrategyKind strategy, EstimatorKind estimator, T h) {
     const int n = model.nv();
     if (n < 1 || n > MaxDof || !(h > T(0))) return false;
-    model_ = &model;
+    model_.set(model);
     n_ = n;
     h_ = h;
     estimator_ = estimator;
@@ -114,6 +152,7 @@ class Control {
   /// Forgets the past: the next step is a first step (integral, estimate, difference restart).
   void reset() {
     first_ = true;
+    predicted_ = false;
     strategy_.reset();
     for (int i = 0; i < n_; ++i) {
       q_[i] = qd_[i] = y_prev_[i] = tau_[i] = tau_raw_[i] = T(0);
@@ -138,7 +177,10 @@ class Control {
       }
       if (ekf) ekf_.reset(q_, qd_);
     } else if (estimator_ == kEkfEstimator) {
-      ekf_.predict(*model_, tau_, terms_, h_);   // terms_ and tau_ are the previous step's
+      // terms_ and tau_ are the previous step's; after a reconfiguration the prediction over
+      // the last sample was made then, on the model the plant had over it.
+      if (!predicted_) ekf_.predict(model_.get(), tau_, terms_, h_);
+      predicted_ = false;
       ekf_.correct(y);
       for (int i = 0; i < n; ++i) {
         q_[i] = ekf_.q()[i];
@@ -152,7 +194,7 @@ class Control {
     }
     for (int i = 0; i < n; ++i) y_prev_[i] = y[i];
 
-    model_->dynamics_terms(q_, qd_, terms_.M.data(), terms_.C.data(), terms_.N.data());
+    model_.get().dynamics_terms(q_, qd_, terms_.M.data(), terms_.C.data(), terms_.N.data());
 
     // Anti-windup: which way each joint's integral must not grow this step.
     for (int i = 0; i < n; ++i) {
@@ -168,7 +210,7 @@ class Control {
     in.q = q_;
     in.qd = qd_;
     in.freeze_sign = freeze_;
-    strategy_.compute(*model_, in, terms_, tau_raw_);
+    strategy_.compute(model_.get(), in, terms_, tau_raw_);
     for (int i = 0; i < n; ++i) {
       T u = tau_raw_[i];
       if (u > effort_[i]) u = effort_[i];
@@ -177,6 +219,40 @@ class Control {
       tau[i] = u;
     }
     first_ = false;
+  }
+
+  /// At a change of topology, between two steps (docs/reconfiguration.md): the controller runs
+  /// `model` from the next step on, with the change's limits and gains. With the EKF, the
+  /// prediction over the last sample is made now on the old model (the plant over that sample),
+  /// then the estimate and the covariance block of every persisting joint are carried over
+  /// (Ekf::reconfigure), a new joint starting at the measured angle y_i (n entries, the new
+  /// joint order), zero velocity and P0. A persisting joint keeps its PID integral, its previous
+  /// torque and its anti-windup state; the next step is not a first step. Returns false, and
+  /// changes nothing, before the first step, for a size or index out of range, or a covariance
+  /// the new components cannot hold.
+  bool reconfigure(const Model& model, const Reconfiguration<T, MaxDof>& change, const T* y) {
+    const int n = model.nv(), n_old = n_;
+    if (first_ || n < 1 || n > MaxDof) return false;
+    const int* from = change.previous_index;
+    for (int i = 0; i < n; ++i)
+      if (from[i] < -1 || from[i] >= n_old) return false;
+    const bool ekf = estimator_ == kEkfEstimator;
+    if (ekf && !ekf_.accepts(n, from, change.coupling, change.Q, change.P0, change.R))
+      return false;
+    if (ekf) {
+      ekf_.predict(model_.get(), tau_, terms_, h_);
+      ekf_.reconfigure(n, from, change.coupling, change.Q, change.P0, change.R, y);
+      predicted_ = true;
+    }
+    strategy_.reconfigure(n, from, *change.gains);
+    reindex(n, from, y);
+    model_.set(model);
+    n_ = n;
+    terms_.M.resize(n, n);
+    terms_.C.resize(n, n);
+    terms_.N.resize(n, 1);
+    set_limits(change.lower, change.upper, change.effort);
+    return true;
   }
 
   int dof() const { return n_; }
@@ -189,12 +265,37 @@ class Control {
   const DynamicsTerms<T, MaxDof>& terms() const { return terms_; }
 
  private:
-  const Model* model_;
+  // The per-joint state of reconfigure(): persisting joints keep theirs, new ones start at
+  // (y_i, 0) with no previous torque.
+  void reindex(int n, const int* from, const T* y) {
+    T q[MaxDof], qd[MaxDof], y_prev[MaxDof], tau[MaxDof], tau_raw[MaxDof];
+    signed char freeze[MaxDof];
+    for (int i = 0; i < n; ++i) {
+      const int p = from[i];
+      q[i] = p >= 0 ? q_[p] : y[i];
+      qd[i] = p >= 0 ? qd_[p] : T(0);
+      y_prev[i] = p >= 0 ? y_prev_[p] : y[i];
+      tau[i] = p >= 0 ? tau_[p] : T(0);
+      tau_raw[i] = p >= 0 ? tau_raw_[p] : T(0);
+      freeze[i] = p >= 0 ? freeze_[p] : 0;
+    }
+    for (int i = 0; i < n; ++i) {
+      q_[i] = q[i];
+      qd_[i] = qd[i];
+      y_prev_[i] = y_prev[i];
+      tau_[i] = tau[i];
+      tau_raw_[i] = tau_raw[i];
+      freeze_[i] = freeze[i];
+    }
+  }
+
+  control_detail::ModelSlot<Model> model_;
   int n_;
   T h_;
   EstimatorKind estimator_;
   T limit_tolerance_;
   bool first_, has_initial_;
+  bool predicted_;   // reconfigure() made the prediction of the coming step
   Strategy<T, MaxDof> strategy_;
   Filter ekf_;
   DynamicsTerms<T, MaxDof> terms_;

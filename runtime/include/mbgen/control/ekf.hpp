@@ -129,6 +129,58 @@ class Ekf {
     return true;
   }
 
+  /// Whether reconfigure() takes these arguments (it changes nothing otherwise).
+  bool accepts(int n, const int* previous_index, const int* component, const T* Q, const T* P0,
+               const T* R) const {
+    if (n < 1 || n > MaxDof) return false;
+    for (int i = 0; i < n; ++i)
+      if (component[i] < 0 || component[i] >= n || previous_index[i] < -1 ||
+          previous_index[i] >= n_)
+        return false;
+    return !couples(Q, n, component) && !couples(P0, n, component) && diagonal(R, n);
+  }
+
+  /// A reconfiguration (docs/reconfiguration.md): the filter for n joints, joint i the former
+  /// joint previous_index[i] or new (-1), in the components `component` (as set_coupling), with
+  /// the covariances Q, P0 (2n x 2n) and R (n x n, diagonal) of the new topology. A persisting
+  /// joint keeps its estimate and its entries of P, cross terms with every other persisting
+  /// joint of its new component included; a new joint starts at [y_i; 0] with its entries of P0.
+  /// Returns false, and changes nothing, for a size, index or component out of range or a
+  /// covariance the new components cannot hold.
+  bool reconfigure(int n, const int* previous_index, const int* component, const T* Q,
+                   const T* P0, const T* R, const T* y) {
+    if (!accepts(n, previous_index, component, Q, P0, R)) return false;
+    // The old entries of every persisting pair, laid out over the new x, in F_ (scratch until
+    // the next prediction fills it).
+    const int m = 2 * n;
+    int from[kMaxState];
+    for (int a = 0; a < m; ++a) {
+      const int p = previous_index[a % n];
+      from[a] = p < 0 ? -1 : (a < n ? p : n_ + p);
+    }
+    T x[kMaxState];
+    for (int a = 0; a < m; ++a) {
+      x[a] = from[a] >= 0 ? x_[from[a]] : (a < n ? y[a] : T(0));
+      for (int b = 0; b < m; ++b)
+        F_[a * m + b] = from[a] >= 0 && from[b] >= 0 ? covariance(from[a], from[b]) : T(0);
+    }
+    n_ = n;
+    set_coupling(component);
+    set_process_noise(Q);
+    set_initial_covariance(P0);
+    set_measurement_noise(R);
+    for (int a = 0; a < m; ++a) x_[a] = x[a];
+    for (int c = 0; c < components_; ++c) {
+      const int w = 2 * size_[c];
+      for (int a = 0; a < w; ++a)
+        for (int b = 0; b < w; ++b) {
+          const int i = state_index(c, a), j = state_index(c, b);
+          block(P_, c, a, b) = from[i] >= 0 && from[j] >= 0 ? F_[i * m + j] : block(P0_, c, a, b);
+        }
+    }
+    return true;
+  }
+
   /// x = [q; qd], P = P0.
   void reset(const T* q, const T* qd) {
     for (int i = 0; i < n_; ++i) {
@@ -185,6 +237,21 @@ class Ekf {
   int state_index(int c, int a) const {
     const int k = size_[c];
     return a < k ? joints_[start_[c] + a] : n_ + joints_[start_[c] + a - k];
+  }
+
+  // Whether a 2n x 2n matrix (upper triangle) couples joints of different components.
+  static bool couples(const T* full, int n, const int* component) {
+    const int m = 2 * n;
+    for (int i = 0; i < m; ++i)
+      for (int j = i; j < m; ++j)
+        if (component[i % n] != component[j % n] && !(full[i * m + j] == 0)) return true;
+    return false;
+  }
+  static bool diagonal(const T* R, int n) {
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        if (i != j && !(R[i * n + j] == 0)) return false;
+    return true;
   }
 
   // The blocks of a 2n x 2n matrix (upper triangle), if it does not couple components.

@@ -216,6 +216,20 @@ class Strategy {
   }
   void reset() { integral_.resize(n_, 1); }
 
+  /// A reconfiguration: n joints, joint i the former joint previous_index[i] (its integral
+  /// kept) or new (-1: integral 0), with the new model's gains.
+  bool reconfigure(int n, const int* previous_index, const Gains<T, MaxDof>& gains) {
+    if (n < 1 || n > MaxDof) return false;
+    T kept[MaxDof];
+    for (int i = 0; i < n; ++i)
+      kept[i] = previous_index[i] >= 0 ? integral_[previous_index[i]] : T(0);
+    n_ = n;
+    integral_.resize(n, 1);
+    for (int i = 0; i < n; ++i) integral_[i] = kept[i];
+    gains_ = gains;
+    return true;
+  }
+
   StrategyKind kind() const { return kind_; }
   int dof() const { return n_; }
   Gains<T, MaxDof>& gains() { return gains_; }

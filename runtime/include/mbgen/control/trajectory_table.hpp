@@ -47,5 +47,23 @@ void evaluate_trajectory_joint(double step, double amplitude, double omega, doub
   qdd = qdd_t;
 }
 
+/// A joint that arrived at a reconfiguration eases into its pattern (docs/reconfiguration.md):
+/// q = s p, with s(u) = 10 u^3 - 15 u^4 + 6 u^5, u = (t - t_start) / duration in [0, 1], so
+/// that q, qd and qdd all start at 0 (the joint arrives at rest at 0) and equal the pattern's
+/// p, pd, pdd from t_start + duration on. Applied in place to the pattern's values.
+template <typename Scalar>
+void ramp_in(double t_start, double duration, double t, Scalar& q, Scalar& qd, Scalar& qdd) {
+  if (!(t < t_start + duration)) return;
+  double u = (t - t_start) / duration;
+  if (u < 0.0) u = 0.0;
+  const double s = u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
+  const double ds = 30.0 * u * u * (1.0 - u) * (1.0 - u) / duration;
+  const double dds = 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (duration * duration);
+  const Scalar p = q, pd = qd, pdd = qdd;
+  q = Scalar(s) * p;
+  qd = Scalar(s) * pd + Scalar(ds) * p;
+  qdd = Scalar(s) * pdd + Scalar(2.0 * ds) * pd + Scalar(dds) * p;
+}
+
 }  // namespace control
 }  // namespace mbgen

@@ -148,6 +148,19 @@ bool configure_filter(control::DenseEkf<T, MaxDof>& ekf, const ControllerSetup& 
   return true;
 }
 
+/// The setup's gains (Kp, Kd, Ki, K, u_s) as the controller holds them.
+template <typename T, int MaxDof>
+void set_gains(control::Gains<T, MaxDof>& g, const ControllerSetup& setup) {
+  using RowMajor = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  const int n = setup.n;
+  g.resize(n);
+  Eigen::Map<RowMajor>(g.Kp.data(), n, n) = setup.Kp.cast<T>();
+  Eigen::Map<RowMajor>(g.Kd.data(), n, n) = setup.Kd.cast<T>();
+  Eigen::Map<RowMajor>(g.Ki.data(), n, n) = setup.Ki.cast<T>();
+  Eigen::Map<RowMajor>(g.K.data(), n, 2 * n) = setup.K.cast<T>();
+  Eigen::Map<Eigen::Matrix<T, Eigen::Dynamic, 1>>(g.u_s.data(), n) = setup.u_s.cast<T>();
+}
+
 /// Sets `setup` on a control::Control bound to `controller_model` (init, limits, the initial
 /// state, gains, EKF covariances). Returns false if the controller cannot be set up (too many
 /// joints).
@@ -155,7 +168,6 @@ template <typename ControlType, typename ControllerModel>
 bool configure_controller(ControlType& controller, const ControllerModel& controller_model,
                           const ControllerSetup& setup) {
   using T = typename ControlType::Scalar;
-  using RowMajor = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   const int n = setup.n;
   if (!controller.init(controller_model, setup.strategy, setup.estimator, T(setup.h)))
     return false;
@@ -168,12 +180,7 @@ bool configure_controller(ControlType& controller, const ControllerModel& contro
     controller.set_initial_state(q0.data(), qd0.data());
   }
   controller.strategy().set_anti_windup(setup.anti_windup);
-  auto& g = controller.strategy().gains();
-  Eigen::Map<RowMajor>(g.Kp.data(), n, n) = setup.Kp.cast<T>();
-  Eigen::Map<RowMajor>(g.Kd.data(), n, n) = setup.Kd.cast<T>();
-  Eigen::Map<RowMajor>(g.Ki.data(), n, n) = setup.Ki.cast<T>();
-  Eigen::Map<RowMajor>(g.K.data(), n, 2 * n) = setup.K.cast<T>();
-  Eigen::Map<Eigen::Matrix<T, Eigen::Dynamic, 1>>(g.u_s.data(), n) = setup.u_s.cast<T>();
+  set_gains(controller.strategy().gains(), setup);
   if (setup.estimator == control::kEkfEstimator) return configure_filter(controller.ekf(), setup);
   return true;
 }

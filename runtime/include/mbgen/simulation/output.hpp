@@ -17,18 +17,33 @@ namespace mbgen::sim {
 
 struct SimulationResult;   // simulation.hpp
 
+/// rad: how far above its error before a reconfiguration a persisting joint's error may be
+/// and count as recovered (docs/simulation-output.md).
+constexpr double kRecoveryMargin = 0.01;
+
 struct DisturbanceMetric {
   Disturbance disturbance;                 // t as given
   std::optional<double> recovery_time;     // s; empty if the error never stays below 10 %
 };
 
+struct ReconfigurationMetric {
+  std::vector<std::string> persisting;   // the persisting joints (module ids), new order
+  Eigen::VectorXd torque_step;           // per persisting joint: |tau| jump at the event
+  std::optional<double> recovery_time;   // s; empty if the errors never come back
+};
+
 struct Metrics {
+  // Per column of the result (every joint that ever exists), over the samples it is present.
   Eigen::VectorXd rms_error, max_error, steady_state_error, peak_torque;
   std::vector<DisturbanceMetric> disturbances;
+  std::vector<ReconfigurationMetric> reconfigurations;   // one per result.reconfigurations
 };
 
 /// The metrics of simulation-output.md. Errors are q_des - q of the true plant. A disturbance's
-/// recovery window ends at the next disturbance of the same joint (or the end of the run).
+/// recovery window ends at the next disturbance of the same joint (or the end of the run). A
+/// reconfiguration's torque step is |tau(k) - tau(k - 1)| at its sample k; its recovery window
+/// ends at the next event (or the end of the run), and recovery is when every persisting
+/// joint's error stays below its error at k - 1 plus kRecoveryMargin.
 Metrics compute_metrics(const SimulationResult& result, const Scenario& scenario);
 
 /// The CSV of simulation-output.md (numbers with 12 significant digits).

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include <memory>
 #include <string>
 
 namespace mbgen::sim {
@@ -25,6 +26,14 @@ class Plant {
   virtual void advance(const double* tau, Eigen::VectorXd& q, Eigen::VectorXd& qd) = 0;
   /// Adds delta to a joint's true position (a disturbance); q, qd read back.
   virtual void displace(int joint, double delta, Eigen::VectorXd& q, Eigen::VectorXd& qd) = 0;
+  /// A reconfiguration (docs/reconfiguration.md): the plant becomes `model` under the new
+  /// topology's limits (setup), at the joints (q, qd) that carry_plant_state gave; q, qd read
+  /// back. A plant that cannot change its topology during a run refuses (ScenarioError).
+  virtual void switch_topology(const ResolvedModel& /*model*/, const detail::Setup& /*setup*/,
+                               Eigen::VectorXd& /*q*/, Eigen::VectorXd& /*qd*/) {
+    throw ScenarioError("this plant cannot change its topology during a run (the numeric plant "
+                        "can)");
+  }
   /// Called at every controller sample, t in s, after the joints were read.
   virtual void sample(double /*t*/) {}
   /// Members the JSON summary adds after its own (docs/simulation-output.md), each line
@@ -37,14 +46,17 @@ class Plant {
 /// (plant.hpp): the controller's own equations, a fixed base, no ground.
 class NumericPlant : public Plant {
  public:
-  explicit NumericPlant(const ResolvedModel& model) : model_(model) {}
+  explicit NumericPlant(const ResolvedModel& model)
+      : model_(std::make_unique<NumericModel>(model)) {}
   void start(const detail::Setup& setup, const Scenario& scenario, Eigen::VectorXd& q,
              Eigen::VectorXd& qd) override;
   void advance(const double* tau, Eigen::VectorXd& q, Eigen::VectorXd& qd) override;
   void displace(int joint, double delta, Eigen::VectorXd& q, Eigen::VectorXd& qd) override;
+  void switch_topology(const ResolvedModel& model, const detail::Setup& setup, Eigen::VectorXd& q,
+                       Eigen::VectorXd& qd) override;
 
  private:
-  NumericModel model_;
+  std::unique_ptr<NumericModel> model_;
   Eigen::VectorXd lower_, upper_;
   double dt_ = 1e-3;
   long substeps_ = 1;

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -46,6 +47,21 @@ struct Disturbance {
 class Trajectory;   // trajectory.hpp
 class Plant;        // plant_interface.hpp
 
+/// At time t (s) the organism becomes `model`, a topology whose modules keep their ids
+/// (docs/reconfiguration.md).
+struct ReconfigurationEvent {
+  double t = 0.0;
+  std::shared_ptr<const ResolvedModel> model;
+};
+
+/// The model the controller runs for a topology from a reconfiguration on.
+struct ControllerModelChoice {
+  control::ModelRef<double> model;
+  std::string kind = "numeric";        // "numeric" or "generated": the JSON's `model`
+  std::shared_ptr<const void> owner;   // keeps the model alive for the run
+};
+using ControllerModelSource = std::function<ControllerModelChoice(const ResolvedModel&)>;
+
 struct Scenario {
   // The names of both (control::strategy_name, control::estimator_name) are those of the CLI.
   control::StrategyKind controller = control::kComputedTorque;
@@ -76,6 +92,12 @@ struct Scenario {
   // The plant; empty: the numeric runtime by RK4 (NumericPlant). A plant keeps state: one run
   // at a time.
   std::shared_ptr<Plant> plant;
+  // Changes of topology during the run, in time order (docs/reconfiguration.md), and the model
+  // the controller takes for each new topology (empty: the numeric runtime). Gains, limits and
+  // covariances given above as matrices or vectors are sized for one topology: with events they
+  // must be left empty (each topology's come from its model and the settings above).
+  std::vector<ReconfigurationEvent> reconfigurations;
+  ControllerModelSource controller_models;
 };
 
 namespace detail {

@@ -29,6 +29,21 @@ struct TrajectoryTable {
 /// The table's q, qd, qdd at t (n = table.step.size() entries each).
 void evaluate_table(const TrajectoryTable& table, double t, double* q, double* qd, double* qdd);
 
+/// What a step, sine or gait trajectory is made of, so that it can be rebuilt for another shape
+/// of the organism at a reconfiguration (reshape_trajectory, reconfiguration.hpp).
+struct Pattern {
+  std::string kind;          // "step", "sine" or "gait"
+  double amplitude = 0.0;    // rad
+  double omega = 0.0;        // rad/s
+  double phase = 0.0;        // rad: between neighbouring joints (sine), hip to knee (gait)
+  double knee_offset = 0.0;  // rad (gait)
+  TrajectoryTable rows;      // per joint
+  // Per joint, when its ramp-in (control::ramp_in over ramp_duration) starts: -inf for the
+  // joints there from the start.
+  std::vector<double> ramp_start;
+  double ramp_duration = 0.0;   // s
+};
+
 /// A desired trajectory with analytic first and second derivatives.
 class Trajectory {
  public:
@@ -44,7 +59,15 @@ class Trajectory {
   /// The same trajectory as a table, if it has that form (step, sine and gait do); evaluating
   /// the table gives evaluate()'s values to rounding.
   virtual std::optional<TrajectoryTable> table() const { return std::nullopt; }
+  /// What it is made of, if it can be rebuilt for another shape (step, sine, gait and their
+  /// rebuilt forms can).
+  virtual std::optional<Pattern> pattern() const { return std::nullopt; }
 };
+
+/// The trajectory of a pattern: its table with the ramp-in of the joints that arrived (the
+/// trajectory after a reconfiguration). name() is the pattern's kind; operating_point() is the
+/// table's step (the knees' offset of the gait, the step's size, 0 for the sine).
+std::shared_ptr<Trajectory> pattern_trajectory(Pattern pattern);
 
 /// The default amplitude (rad), frequency (Hz) and phase (rad) of "step", "sine" and "gait":
 /// motions the modules' actuators can follow on the examples (docs/control.md). The sine runs
