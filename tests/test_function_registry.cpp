@@ -3,6 +3,7 @@
 // array sizes, declared in the header, bound by the C++ wrapper and by the loader of compiled
 // code, offered by mbgen::NumericModel and CompiledModel with the same signature, and shown in
 // docs/generator.md.
+#include "mbgen/control/model_ref.hpp"
 #include "mbgen/dynamics/numeric_model.hpp"
 #include "mbgen/generator/compiled_model.hpp"
 #include "mbgen/generator/function_registry.hpp"
@@ -101,6 +102,7 @@ constexpr bool offers_every_registry_function() {
 }
 static_assert(offers_every_registry_function<NumericModel>());
 static_assert(offers_every_registry_function<CompiledModel>());
+static_assert(offers_every_registry_function<control::ModelRef<double>>());   // the handle too
 static_assert(std::is_same<decltype(&NumericModel::nv), int (NumericModel::*)() const>::value);
 static_assert(std::is_same<decltype(&CompiledModel::nv), int (CompiledModel::*)() const>::value);
 

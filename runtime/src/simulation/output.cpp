@@ -357,6 +357,8 @@ std::string gnuplot_script(const SimulationResult& r, const std::string& csv_pat
   s += fmt::format("set output {}\n", gnuplot_quote(png_path));
   s += "set datafile separator ','\nset key outside right top\nset grid\n";
   s += "set lmargin 12\nset rmargin 22\n";
+  if (!r.reconfigurations.empty() && r.samples() > 1)   // every joint's panel over the whole run
+    s += fmt::format("set xrange [{:.9g}:{:.9g}]\n", r.t.front(), r.t.back());
   s += fmt::format("set multiplot layout {},1 title {}\n", panels, gnuplot_quote(title));
   std::string arrows;
   for (const Disturbance& d : r.disturbances_applied) {
