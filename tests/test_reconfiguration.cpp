@@ -7,6 +7,7 @@
 #include "mbgen/generator/compiled_model.hpp"
 #include "mbgen/simulation/simulation.hpp"
 #include "mbgen/topology/model_io.hpp"
+#include "support/counting_allocator.hpp"
 #include "support/process.hpp"
 
 #include <gtest/gtest.h>
@@ -161,6 +162,22 @@ TEST(ControlReconfigureTest, KeepsThePidIntegralAndTakesTheNewGains) {
   EXPECT_EQ(f.control->strategy().integral()[4], 0.0);
   EXPECT_EQ(f.control->strategy().gains().Kp(5, 5), c.setup.Kp(5, 5));
   EXPECT_EQ(f.control->dof(), 6);
+}
+
+TEST(ControlReconfigureTest, TheSwitchAndTheNextStepNeverTouchTheHeap) {
+  Fixture f(control::kComputedTorque);
+  const Change c(f);
+  const double y[6] = {}, q_d[6] = {}, qd_d[6] = {}, qdd_d[6] = {};
+  double tau[6];
+  const Handle after(f.model_after);
+  namespace counter = testing::allocation_counter;
+  counter::allocations = 0;
+  counter::counting = true;
+  const bool ok = f.control->reconfigure(after, c.change, y);
+  f.control->step(q_d, qd_d, qdd_d, y, tau);
+  counter::counting = false;
+  EXPECT_TRUE(ok);
+  EXPECT_EQ(counter::allocations.load(), 0);
 }
 
 TEST(ControlReconfigureTest, RefusesBadChangesAndChangesNothing) {
