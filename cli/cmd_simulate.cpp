@@ -162,6 +162,10 @@ std::vector<sim::ReconfigurationEvent> parse_reconfigurations(const SimulateOpti
     if (!events.empty() && !(event.t > events.back().t))
       throw UsageError(fmt::format("--reconfigure {}: events must come in time order", text));
     event.model = std::make_shared<const ResolvedModel>(load_model(file));
+    if (event.model->nv() < 1 || event.model->nv() > sim::kMaxDof)
+      throw UsageError(fmt::format("--reconfigure {}: {} has {} joints; the simulator's "
+                                   "controller holds 1 to {}", text, file, event.model->nv(),
+                                   sim::kMaxDof));
     const std::string problem = sim::reconfiguration_problem(*previous, *event.model);
     if (!problem.empty())
       throw UsageError(fmt::format("--reconfigure {}: {} cannot follow {}: {}", text, file,
