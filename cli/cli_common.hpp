@@ -60,7 +60,7 @@ struct GenerateSettings {
 
 // Command bodies, for reuse by other commands. Each returns the exit code.
 int run_check(const std::string& path);
-int run_describe(const std::string& path, bool json);
+int run_describe(const std::string& path, bool json, const std::string& descriptor_out = "");
 int run_generate(GenerateSettings settings);
 
 /// Adds the positional FILE argument (a topology or a resolved-model file) to a command.

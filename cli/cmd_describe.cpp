@@ -1,6 +1,10 @@
-// `mbgen describe FILE [--json]`: the resolved model, as a table or in the resolved-model format.
+// `mbgen describe FILE [--json] [--descriptor OUT]`: the resolved model, as a table or in the
+// resolved-model format; the topology hash and, on request, the binary descriptor
+// (docs/descriptor.md).
 #include "cli_common.hpp"
 
+#include "mbgen/support/output_files.hpp"
+#include "mbgen/topology/descriptor_io.hpp"
 #include "mbgen/topology/model_io.hpp"
 
 #include <fmt/format.h>
@@ -82,10 +86,44 @@ void print_joint_table(std::ostream& out, const ResolvedModel& model) {
               rows);
 }
 
+// The descriptor of a topology whose types are all built in; none (and why) otherwise.
+struct DescriptorResult {
+  std::vector<std::uint8_t> bytes;
+  std::string refusal;   // the encoder's first message when there is no descriptor
+};
+
+DescriptorResult try_descriptor(const std::string& path, const ResolvedModel& model) {
+  DescriptorResult r;
+  if (model.modules.empty()) return r;   // a resolved-model file: nothing to describe
+  try {
+    r.bytes = encode_descriptor_file(path);
+  } catch (const InputError& e) {
+    r.refusal = e.messages().empty() ? std::string("refused") : e.messages().front();
+  }
+  return r;
+}
+
+void print_hash_line(const DescriptorResult& d, const std::string& written_to) {
+  if (!d.bytes.empty()) {
+    std::cout << fmt::format("Topology hash {}, descriptor {} bytes{} (docs/descriptor.md).\n",
+                             topology_hash_text(topology_hash(d.bytes)), d.bytes.size(),
+                             written_to.empty() ? "" : ", written to " + written_to);
+  } else if (!d.refusal.empty()) {
+    std::cout << "No topology hash or descriptor: " << d.refusal << '\n';
+  }
+}
+
+// --descriptor OUT: the bytes, all or nothing; a file the descriptor cannot carry is refused.
+void write_descriptor(const std::string& path, const std::string& out) {
+  const std::vector<std::uint8_t> bytes = encode_descriptor_file(path);
+  write_file_atomically(out, std::string(bytes.begin(), bytes.end()));
+}
+
 }  // namespace
 
-int run_describe(const std::string& path, bool json) {
+int run_describe(const std::string& path, bool json, const std::string& descriptor_out) {
   const ResolvedModel model = load_model(path);
+  if (!descriptor_out.empty()) write_descriptor(path, descriptor_out);
   if (json) {
     std::cout << to_json_text(model) << '\n';
     return kExitOk;
@@ -105,19 +143,26 @@ int run_describe(const std::string& path, bool json) {
   }
   std::cout << "\nAxes and points are in world coordinates at q = 0; q follows the joint "
                "indices.\n";
+  print_hash_line(try_descriptor(path, model), descriptor_out);
   return kExitOk;
 }
 
 void add_describe_command(CLI::App& root, Commands& commands) {
   auto path = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
+  auto descriptor = std::make_shared<std::string>();
   CLI::App* app = root.add_subcommand(
-      "describe", "Print the resolved model: a table of modules (or joints), or its JSON");
+      "describe", "Print the resolved model: a table of modules (or joints) and the topology hash, or its JSON");
   add_model_file_argument(*app, *path);
   app->add_flag("--json", *json,
                 "Print the resolved model in the resolved-model JSON format (docs/cli.md), which "
                 "every command also reads");
-  commands.push_back({app, [path, json] { return run_describe(*path, *json); }});
+  app->add_option("--descriptor", *descriptor,
+                  "Also write the organism's binary topology descriptor to this file, all or "
+                  "nothing (docs/descriptor.md); only built-in module types")
+      ->type_name("OUT");
+  commands.push_back(
+      {app, [path, json, descriptor] { return run_describe(*path, *json, *descriptor); }});
 }
 
 }  // namespace mbgen::cli

@@ -1,8 +1,10 @@
 // Topology files (docs/topology.md) -> the resolved model: module
 // types (built-in library merged with the file's own), docking, base pose, locked modules
 // lumped into their nearest moving ancestor, everything in world coordinates at q = 0.
+#include "builtin_types.hpp"
 #include "json_checks.hpp"
 #include "mbgen/topology/model_io.hpp"
+#include "mbgen/dynamics/tree/joint_spec.hpp"
 #include "mbgen/spatial/rigid_motion.hpp"
 
 #include <Eigen/Geometry>
@@ -10,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -883,6 +886,50 @@ ResolvedModel resolve_topology(const nlohmann::json& doc, const std::string& lab
     // Every refusal above is an InputError; anything else is a bug, reported, not a crash.
     throw InputError({label + ": internal error while resolving the topology: " + e.what()});
   }
+}
+
+namespace {
+
+// One built-in type in the freestanding table's form: the module-frame numbers as parsed.
+descriptor::ModuleTypeSpec type_spec(const ModuleType& type) {
+  const double inf = std::numeric_limits<double>::infinity();
+  descriptor::ModuleTypeSpec s{};
+  s.mass = type.mass;
+  const Matrix3& I = type.inertia;
+  const double inertia[6] = {I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2)};
+  for (int k = 0; k < 6; ++k) s.inertia[k] = inertia[k];
+  for (int k = 0; k < 3; ++k) {
+    s.com[k] = type.com[k];
+    s.axis[k] = type.joint.axis[k];
+    s.point[k] = type.joint.point[k];
+  }
+  s.joint_type = type.joint.type == JointType::Revolute ? tree::kRevolute : tree::kPrismatic;
+  s.lower = type.joint.limits ? (*type.joint.limits)[0] : -inf;
+  s.upper = type.joint.limits ? (*type.joint.limits)[1] : inf;
+  s.effort = type.joint.effort ? *type.joint.effort : inf;
+  if (type.docks.size() > static_cast<std::size_t>(descriptor::kMaxDocks))
+    throw std::logic_error("built-in type " + type.name + " has more docks than kMaxDocks");
+  s.dock_count = static_cast<int>(type.docks.size());
+  for (int d = 0; d < s.dock_count; ++d) {
+    const Dock& dock = type.docks[static_cast<std::size_t>(d)];
+    for (int k = 0; k < 3; ++k) s.docks[d].position[k] = dock.position[k];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) s.docks[d].frame[3 * r + c] = dock.frame(r, c);
+  }
+  return s;
+}
+
+}  // namespace
+
+const std::vector<BuiltinTypeEntry>& builtin_type_entries() {
+  static const std::vector<BuiltinTypeEntry> entries = [] {
+    std::vector<BuiltinTypeEntry> out;
+    for (const auto& [name, type] : builtin_library().types)   // a std::map: sorted by name
+      out.push_back({name, type.dock_names(), type_spec(type)});
+    for (BuiltinTypeEntry& e : out) e.spec.name = e.name.c_str();
+    return out;
+  }();
+  return entries;
 }
 
 }  // namespace mbgen
