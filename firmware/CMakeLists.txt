@@ -1,7 +1,8 @@
 # mbgen_firmware_writer: the firmware folder of a topology (docs/firmware.md). It carries the
 # folder's skeleton (templates/firmware/), the Cortex-M4F board support
 # (targets/cortex-m4/board/, as targets/cortex-m4/), the controller headers
-# (runtime/include/mbgen/control/), the numeric runtime's (runtime/include/mbgen/dynamics/tree/)
+# (runtime/include/mbgen/control/), the numeric runtime's (runtime/include/mbgen/dynamics/tree/),
+# the descriptor decoder's (runtime/include/mbgen/topology/descriptor*.hpp)
 # and the plant's headers for the host build (runtime/include/mbgen/plant/), compiled in.
 file(GLOB_RECURSE MBGEN_FIRMWARE_SKELETON CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/templates/firmware/*)
 mbgen_embed_files(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_skeleton.cpp
@@ -25,6 +26,15 @@ mbgen_embed_files(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_tree.cpp
   HEADER mbgen/firmware/firmware.hpp NAMESPACE mbgen::firmware
   FUNCTION embedded_tree_headers BASE ${PROJECT_SOURCE_DIR}/runtime/include/mbgen/dynamics/tree
   FILES ${MBGEN_TREE_HEADERS})
+# The freestanding descriptor decoder, resolver and hash (not the host's descriptor_io.hpp).
+set(MBGEN_DESCRIPTOR_HEADERS descriptor.hpp descriptor_library.hpp descriptor_resolve.hpp
+    descriptor_hash.hpp)
+list(TRANSFORM MBGEN_DESCRIPTOR_HEADERS
+     PREPEND ${PROJECT_SOURCE_DIR}/runtime/include/mbgen/topology/)
+mbgen_embed_files(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_descriptor.cpp
+  HEADER mbgen/firmware/firmware.hpp NAMESPACE mbgen::firmware
+  FUNCTION embedded_descriptor_headers BASE ${PROJECT_SOURCE_DIR}/runtime/include/mbgen/topology
+  FILES ${MBGEN_DESCRIPTOR_HEADERS})
 file(GLOB MBGEN_PLANT_HEADERS CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/runtime/include/mbgen/plant/*.hpp)
 mbgen_embed_files(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_plant.cpp
@@ -45,6 +55,7 @@ add_library(mbgen_firmware_writer STATIC ${MBGEN_FIRMWARE_SOURCES}
             ${CMAKE_CURRENT_BINARY_DIR}/embedded_boards.cpp
             ${CMAKE_CURRENT_BINARY_DIR}/embedded_control.cpp
             ${CMAKE_CURRENT_BINARY_DIR}/embedded_tree.cpp
+            ${CMAKE_CURRENT_BINARY_DIR}/embedded_descriptor.cpp
             ${CMAKE_CURRENT_BINARY_DIR}/embedded_plant.cpp
             ${CMAKE_CURRENT_BINARY_DIR}/embedded_mujoco.cpp)
 target_include_directories(mbgen_firmware_writer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

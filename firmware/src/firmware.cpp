@@ -6,6 +6,7 @@
 #include "mbgen/generator/function_registry.hpp"
 #include "mbgen/generator/templates.hpp"
 #include "mbgen/dynamics/numeric_model.hpp"
+#include "mbgen/topology/descriptor_io.hpp"
 
 #include "mbgen/support/escape.hpp"
 #include "mbgen/export/mjcf.hpp"
@@ -347,6 +348,8 @@ std::string numeric_joint_table(const ResolvedModel& model, const FirmwareOption
                         list(j.inertia, 6), number(j.lower), number(j.upper), number(j.effort));
   }
   const double gravity[3] = {model.gravity.x(), model.gravity.y(), model.gravity.z()};
+  std::string modules;   // each joint's module id (its name), for mbgen_numeric_joint_module
+  for (const ResolvedJoint& j : model.joints) modules += "    " + escape::c_string(j.name) + ",\n";
   return fmt::format(
       "// {}\n// The organism's joints for the numeric fallback (mbgen_numeric.h), in the order of "
       "q: parent, type,\n// axis, point, mass, centre of mass, inertia about it (xx yy zz xy xz "
@@ -354,9 +357,11 @@ std::string numeric_joint_table(const ResolvedModel& model, const FirmwareOption
       "\n#ifndef MBGEN_NUMERIC_JOINTS_HPP\n#define MBGEN_NUMERIC_JOINTS_HPP\n\n"
       "#include \"mbgen/dynamics/tree/joint_spec.hpp\"\n\n#include <math.h>\n\n"
       "namespace mbgen_numeric_joints {{\n\nconst double kGravity[3] = {};\n\n"
-      "const mbgen::tree::JointSpec kJoints[{}] = {{\n{}}};\n\n}}  // namespace "
-      "mbgen_numeric_joints\n\n#endif  // MBGEN_NUMERIC_JOINTS_HPP\n",
-      slash_comment(banner(model, options)), list(gravity, 3), model.nv(), rows);
+      "const mbgen::tree::JointSpec kJoints[{}] = {{\n{}}};\n\n"
+      "// The module id of each joint.\nconst char* const kJointModules[{}] = {{\n{}}};\n\n"
+      "}}  // namespace mbgen_numeric_joints\n\n#endif  // MBGEN_NUMERIC_JOINTS_HPP\n",
+      slash_comment(banner(model, options)), list(gravity, 3), model.nv(), rows, model.nv(),
+      modules);
 }
 
 // mbgen_firmware.cmake: what the folder's CMakeLists.txt needs to know about it.
@@ -472,6 +477,8 @@ std::vector<FirmwareFile> numeric_fallback_files(const ResolvedModel& model,
   std::vector<FirmwareFile> files;
   for (const auto& [name, text] : embedded_tree_headers())
     files.push_back({"numeric/mbgen/dynamics/tree/" + name, text});
+  for (const auto& [name, text] : embedded_descriptor_headers())
+    files.push_back({"numeric/mbgen/topology/" + name, text});
   for (const auto& [name, text] : embedded_skeleton_files()) {
     if (!is_numeric_fallback_file(name)) continue;
     if (name.size() < 3 || name.compare(name.size() - 3, 3, ".in") != 0) {
@@ -481,9 +488,12 @@ std::vector<FirmwareFile> numeric_fallback_files(const ResolvedModel& model,
     files.push_back({name.substr(0, name.size() - 3),
                      fmt::format(fmt::runtime(text), fmt::arg("banner", banner(model, options)),
                                  fmt::arg("dof", model.nv()),
+                                 fmt::arg("modules", std::max<std::size_t>(model.modules.size(), 1)),
                                  fmt::arg("scalar", scalar_name(options.scalar)))});
   }
   files.push_back({"src/mbgen_numeric_joints.hpp", numeric_joint_table(model, options)});
+  files.push_back({"src/mbgen_module_library.hpp",
+                   module_library_source(slash_comment(banner(model, options)))});
   return files;
 }
 

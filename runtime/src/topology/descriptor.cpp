@@ -199,7 +199,7 @@ namespace {
 // A double as C++ source that reads back exactly; infinities as HUGE_VAL.
 std::string number_source(double x) {
   if (std::isinf(x)) return x > 0 ? "HUGE_VAL" : "-HUGE_VAL";
-  return fmt::format("{:.17g}", x);
+  return fmt::format("{}", x);   // the shortest text that reads back exactly
 }
 
 std::string numbers_source(const double* x, int count) {

@@ -47,8 +47,9 @@ FirmwareSources generate_firmware(const ResolvedModel& model, const FirmwareOpti
 std::vector<std::string> write_firmware(const FirmwareSources& sources, const std::string& dir);
 
 /// The numeric fallback's files alone (part of generate_firmware's output, docs/firmware.md):
-/// numeric/mbgen/dynamics/tree/*.hpp, src/mbgen_numeric.h, src/mbgen_numeric.cpp and the joint
-/// table src/mbgen_numeric_joints.hpp, in options.scalar. Only the scalar and the command line
+/// numeric/mbgen/dynamics/tree/*.hpp, the descriptor decoder in numeric/mbgen/topology/,
+/// src/mbgen_numeric.h, src/mbgen_numeric.cpp, the joint table src/mbgen_numeric_joints.hpp and
+/// the built-in module library src/mbgen_module_library.hpp, in options.scalar. Only the scalar and the command line
 /// of `options` are read.
 std::vector<FirmwareFile> numeric_fallback_files(const ResolvedModel& model,
                                                  const FirmwareOptions& options);
@@ -61,12 +62,14 @@ std::string firmware_config(const ResolvedModel& model, const FirmwareOptions& o
 /// Compiled in by CMake (firmware/CMakeLists.txt): the folder's skeleton, templates/firmware/**
 /// by relative path; the board support, targets/cortex-m4/board/** as targets/cortex-m4/**;
 /// the controller headers, runtime/include/mbgen/control/*.hpp, the numeric runtime's,
-/// runtime/include/mbgen/dynamics/tree/*.hpp, and the plant's, runtime/include/mbgen/plant/*.hpp,
-/// by file name; the MuJoCo organism of plant/ (mujoco_organism.hpp, .cpp) by file name.
+/// runtime/include/mbgen/dynamics/tree/*.hpp, the descriptor decoder's,
+/// runtime/include/mbgen/topology/descriptor{,_library,_resolve,_hash}.hpp, and the plant's,
+/// runtime/include/mbgen/plant/*.hpp, by file name; the MuJoCo organism of plant/ (mujoco_organism.hpp, .cpp) by file name.
 const std::map<std::string, std::string>& embedded_skeleton_files();
 const std::map<std::string, std::string>& embedded_board_files();
 const std::map<std::string, std::string>& embedded_control_headers();
 const std::map<std::string, std::string>& embedded_tree_headers();
+const std::map<std::string, std::string>& embedded_descriptor_headers();
 const std::map<std::string, std::string>& embedded_plant_headers();
 const std::map<std::string, std::string>& embedded_mujoco_organism_files();
 
