@@ -1,7 +1,8 @@
-# libFuzzer targets (clang's -fsanitize=fuzzer): the topology reader, the resolved-model reader
-# and the command line's value parsers. Configured by the top-level MBGEN_FUZZ option, which
-# builds only the runtime and these, every object under the sanitizers of MBGEN_SANITIZE (ASan
-# and UBSan by default); scripts/fuzz.sh runs them (docs/fuzzing.md).
+# libFuzzer targets (clang's -fsanitize=fuzzer): the topology reader, the resolved-model reader,
+# the binary topology descriptor's decoder and resolver, and the command line's value parsers.
+# Configured by the top-level MBGEN_FUZZ option, which builds only the runtime and these, every
+# object under the sanitizers of MBGEN_SANITIZE (ASan and UBSan by default); scripts/fuzz.sh
+# runs them (docs/fuzzing.md).
 set(MBGEN_FUZZ_FLAGS -fsanitize=fuzzer)
 
 function(mbgen_fuzz_target name)
@@ -14,6 +15,7 @@ endfunction()
 
 mbgen_fuzz_target(fuzz_topology fuzz_topology.cpp)
 mbgen_fuzz_target(fuzz_resolved_model fuzz_resolved_model.cpp)
+mbgen_fuzz_target(fuzz_descriptor fuzz_descriptor.cpp)
 # The value parsers live in the tool's own sources; they are compiled in here.
 mbgen_fuzz_target(fuzz_cli_values fuzz_cli_values.cpp ${PROJECT_SOURCE_DIR}/cli/cli_common.cpp
                   ${PROJECT_SOURCE_DIR}/cli/scenario_options.cpp)

@@ -4,14 +4,14 @@
 # topologies. A crash, a leak, a sanitizer report or a broken contract stops the run with the
 # input saved in out/fuzz/<target>/; copy it into tests/data/fuzz/regressions/ (a test reads
 # every file there). docs/fuzzing.md.
-# Usage: scripts/fuzz.sh [SECONDS] [TARGET...]   (targets: topology resolved_model cli_values)
+# Usage: scripts/fuzz.sh [SECONDS] [TARGET...]   (targets: topology resolved_model descriptor cli_values)
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 seconds="${1:-60}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(topology resolved_model cli_values)
+[ ${#targets[@]} -gt 0 ] || targets=(topology resolved_model descriptor cli_values)
 
 "$root/scripts/install-deps.sh"
 build="$root/build-fuzz"

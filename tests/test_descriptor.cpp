@@ -8,6 +8,7 @@
 #include "mbgen/topology/descriptor_io.hpp"
 #include "mbgen/topology/descriptor_resolve.hpp"
 #include "mbgen/topology/model_io.hpp"
+#include "support/process.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -542,6 +543,64 @@ TEST(DescriptorResolveTest, RefusesOverlapsAndTablesBeyondItsCapacity) {
       d::resolve_descriptor(*decoded, mbgen::descriptor_module_library(), *ws, small);
   EXPECT_EQ(s.error, d::kTooManyJoints);
   EXPECT_EQ(small.nv, 0);
+}
+
+// ---- The command line and the fuzzer's seeds. -------------------------------------------------
+
+TEST(DescribeDescriptorTest, WritesTheEncodersBytesAndPrintsTheHash) {
+  const mbgen::testing::TempDir dir("describe_descriptor");
+  const std::string file = std::string(MBGEN_SOURCE_DIR) + "/examples/topologies/snake5.json";
+  const std::string out = (dir / "snake5.bin").string();
+  const auto r = mbgen::testing::run_program({MBGEN_EXE, "describe", file, "--descriptor", out});
+  ASSERT_EQ(r.code, 0) << mbgen::testing::describe(r);
+  const Bytes bytes = mbgen::encode_descriptor_file(file);
+  const std::string written = mbgen::testing::read_text(out);
+  EXPECT_EQ(Bytes(written.begin(), written.end()), bytes);
+  const std::string line = "Topology hash " +
+                           mbgen::topology_hash_text(mbgen::topology_hash(bytes)) +
+                           ", descriptor " + std::to_string(bytes.size()) + " bytes, written to " +
+                           out + " (docs/descriptor.md).\n";
+  EXPECT_NE(r.out.find(line), std::string::npos) << r.out;
+  // --json keeps the resolved-model format and still writes the file.
+  fs::remove(out);
+  const auto j =
+      mbgen::testing::run_program({MBGEN_EXE, "describe", file, "--json", "--descriptor", out});
+  ASSERT_EQ(j.code, 0) << mbgen::testing::describe(j);
+  EXPECT_EQ(json::parse(j.out), mbgen::to_json(mbgen::load_model_file(file)));
+  EXPECT_TRUE(fs::exists(out));
+}
+
+TEST(DescribeDescriptorTest, CustomTypesAreRefusedAndNothingIsWritten) {
+  const mbgen::testing::TempDir dir("describe_descriptor");
+  const std::string file = std::string(MBGEN_TEST_DATA) + "/topologies/good/custom_types.json";
+  const std::string out = (dir / "custom.bin").string();
+  const auto r = mbgen::testing::run_program({MBGEN_EXE, "describe", file, "--descriptor", out});
+  EXPECT_EQ(r.code, 2) << mbgen::testing::describe(r);
+  EXPECT_EQ(r.out, "");
+  EXPECT_NE(r.err.find(file + ": modules[0].type:"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  // Without --descriptor the table says why there is no hash.
+  const auto t = mbgen::testing::run_program({MBGEN_EXE, "describe", file});
+  EXPECT_EQ(t.code, 0);
+  EXPECT_NE(t.out.find("No topology hash or descriptor: "), std::string::npos) << t.out;
+}
+
+// The fuzzer's seeds (tests/data/fuzz/descriptor) are the current encoder's output.
+TEST(DescriptorTest, FuzzSeedsAreTheExamplesDescriptors) {
+  const fs::path seeds = fs::path(MBGEN_TEST_DATA) / "fuzz" / "descriptor";
+  int count = 0;
+  for (const auto& entry : fs::directory_iterator(seeds)) {
+    const std::string stem = entry.path().stem().string();
+    std::string topology = std::string(MBGEN_SOURCE_DIR) + "/examples/topologies/" + stem + ".json";
+    if (!fs::exists(topology))
+      topology = std::string(MBGEN_TEST_DATA) + "/topologies/good/" + stem + ".json";
+    const std::string text = mbgen::testing::read_text(entry.path());
+    EXPECT_EQ(Bytes(text.begin(), text.end()), mbgen::encode_descriptor_file(topology))
+        << entry.path() << " is stale: rewrite it with mbgen describe " << topology
+        << " --descriptor " << entry.path();
+    ++count;
+  }
+  EXPECT_GE(count, 4);
 }
 
 }  // namespace

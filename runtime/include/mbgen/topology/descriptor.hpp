@@ -161,6 +161,7 @@ struct Module {
 
 template <int MaxModules>
 struct Descriptor {
+  static_assert(MaxModules > 0 && MaxModules <= 32767, "module indices are int16_t in child");
   static const int kCapacity = MaxModules;
   uint32_t library;               // the module library's fingerprint
   double gravity[3];              // world, m/s^2
