@@ -18,4 +18,8 @@ struct BuiltinTypeEntry {
 /// Sorted by name (the descriptor's type index); built once.
 const std::vector<BuiltinTypeEntry>& builtin_type_entries();
 
+/// The nearest multiple of 90 degrees to `degrees`, in quarter turns modulo 4 (0-3), as the
+/// resolver rounds a docking rotation.
+int quarter_turn_count(double degrees);
+
 }  // namespace mbgen

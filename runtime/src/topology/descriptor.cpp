@@ -40,13 +40,6 @@ int index_of(const std::vector<std::string>& names, const std::string& name) {
   return -1;
 }
 
-// The rotation in quarter turns, 0-3 (the resolver has checked that it is a multiple of 90
-// degrees: every type in a descriptor is built in, and built-in docks are square).
-int quarter_turns(double degrees) {
-  const long turns = std::lround(std::fmod(degrees, 360.0) / 90.0);
-  return static_cast<int>(((turns % 4) + 4) % 4);
-}
-
 // Module i's record: type, flags, parent, docks, rotation, id length.
 void put_module(const ModuleInfo& m, int type, int parent, const ModuleInfo* parent_info,
                 std::uint8_t* r) {
@@ -60,7 +53,9 @@ void put_module(const ModuleInfo& m, int type, int parent, const ModuleInfo* par
     const int parent_type = index_of(descriptor_type_names(), parent_info->type);
     r[4] = static_cast<std::uint8_t>(index_of(descriptor_dock_names(parent_type), m.parent_dock));
     r[5] = static_cast<std::uint8_t>(index_of(descriptor_dock_names(type), m.dock));
-    r[6] = static_cast<std::uint8_t>(quarter_turns(m.rotation_deg));
+    // The resolver has checked that it is a multiple of 90 degrees: every type in a
+    // descriptor is built in, and built-in docks are square.
+    r[6] = static_cast<std::uint8_t>(quarter_turn_count(m.rotation_deg));
   }
   r[7] = static_cast<std::uint8_t>(m.id.size());
 }

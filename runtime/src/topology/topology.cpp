@@ -921,6 +921,8 @@ descriptor::ModuleTypeSpec type_spec(const ModuleType& type) {
 
 }  // namespace
 
+int quarter_turn_count(double degrees) { return quarter_turns(degrees).second; }
+
 const std::vector<BuiltinTypeEntry>& builtin_type_entries() {
   static const std::vector<BuiltinTypeEntry> entries = [] {
     std::vector<BuiltinTypeEntry> out;
