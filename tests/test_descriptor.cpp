@@ -58,12 +58,15 @@ json read_json(const std::string& path) {
   return mbgen::parse_model_json(mbgen::read_model_file(path), path);
 }
 
-// The topology files of the examples and the good test data whose types are all built in.
+// The topology files of the examples (organisms, reconfiguration scenarios) and the good test
+// data whose types are all built in.
 std::vector<std::string> builtin_topologies() {
   std::vector<std::string> files;
   for (const std::string& dir : {std::string(MBGEN_SOURCE_DIR) + "/examples/topologies",
-                                std::string(MBGEN_TEST_DATA) + "/topologies/good"}) {
+                                 std::string(MBGEN_SOURCE_DIR) + "/examples/reconfiguration",
+                                 std::string(MBGEN_TEST_DATA) + "/topologies/good"}) {
     for (const auto& entry : fs::directory_iterator(dir)) {
+      if (entry.path().extension() != ".json") continue;
       const json doc = read_json(entry.path().string());
       if (!doc.contains("module_types")) files.push_back(entry.path().string());
     }
@@ -103,7 +106,7 @@ void expect_same_table(const Resolved& r, const mbgen::ResolvedModel& host, doub
 
 TEST(DescriptorTest, ResolvesEveryBuiltinExampleAsTheHostResolverDoes) {
   const std::vector<std::string> files = builtin_topologies();
-  ASSERT_GE(files.size(), 6u);
+  ASSERT_GE(files.size(), 10u);
   for (const std::string& file : files) {
     SCOPED_TRACE(file);
     const Bytes bytes = mbgen::encode_descriptor_file(file);
