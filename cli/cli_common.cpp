@@ -221,6 +221,21 @@ void JsonObjectWriter::add_matrix(const std::string& key, const Eigen::MatrixXd&
   text_ += "  ]";
 }
 
+void JsonObjectWriter::add_number(const std::string& key, double value) {
+  begin_member(key);
+  text_ += number(key, value);
+}
+
+void JsonObjectWriter::add_bool(const std::string& key, bool value) {
+  begin_member(key);
+  text_ += value ? "true" : "false";
+}
+
+void JsonObjectWriter::add_raw(const std::string& key, const std::string& json) {
+  begin_member(key);
+  text_ += json;
+}
+
 std::string JsonObjectWriter::str() const { return (text_.empty() ? "{" : text_) + "\n}\n"; }
 
 std::string count_noun(long long count, const std::string& singular, const std::string& plural) {

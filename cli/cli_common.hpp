@@ -46,6 +46,7 @@ void add_generate_command(CLI::App& root, Commands& commands);
 void add_simulate_command(CLI::App& root, Commands& commands);
 void add_firmware_command(CLI::App& root, Commands& commands);
 void add_profile_command(CLI::App& root, Commands& commands);
+void add_analyze_command(CLI::App& root, Commands& commands);
 
 /// What `mbgen generate` was asked for, with its defaults.
 struct GenerateSettings {
@@ -107,6 +108,10 @@ class JsonObjectWriter {
   void add_integer(const std::string& key, long long value);
   void add_vector(const std::string& key, const Eigen::VectorXd& value);
   void add_matrix(const std::string& key, const Eigen::MatrixXd& value);
+  void add_number(const std::string& key, double value);
+  void add_bool(const std::string& key, bool value);
+  /// A value already written as JSON (null, a list of integers, a small object).
+  void add_raw(const std::string& key, const std::string& json);
   /// The finished object, with a final newline.
   std::string str() const;
 

@@ -131,6 +131,7 @@ int run(int argc, char** argv) {
   add_simulate_command(app, commands);
   add_firmware_command(app, commands);
   add_profile_command(app, commands);
+  add_analyze_command(app, commands);
 
   add_footers(app, commands);
 

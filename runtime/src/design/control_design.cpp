@@ -4,11 +4,18 @@
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 
 namespace mbgen {
 
 HautusResult hautus_test(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double tolerance) {
+  return hautus_test_at(A, B, Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues(),
+                        tolerance);
+}
+
+HautusResult hautus_test_at(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                            const Eigen::VectorXcd& lambda, double tolerance) {
   using Complex = std::complex<double>;
   HautusResult r;
   const int m = static_cast<int>(A.rows());
@@ -16,7 +23,6 @@ HautusResult hautus_test(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, dou
   Eigen::MatrixXd AB(m, A.cols() + B.cols());
   AB << A, B;
   const double scale = std::max(1.0, AB.jacobiSvd().singularValues()(0));
-  const Eigen::VectorXcd lambda = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
   r.controllable = true;
   for (int k = 0; k < lambda.size(); ++k) {
     Eigen::MatrixXcd P(m, A.cols() + B.cols());
@@ -31,6 +37,29 @@ HautusResult hautus_test(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, dou
     if (rank < m) r.controllable = false;
   }
   return r;
+}
+
+HautusResult observability_test(const Eigen::MatrixXd& A, const Eigen::MatrixXd& H,
+                                const Eigen::VectorXcd& eigenvalues, double tolerance) {
+  // A^T has the eigenvalues of A, and [lambda I - A^T | H^T] is the transpose of
+  // [lambda I - A; H]: the same rank and singular values.
+  return hautus_test_at(A.transpose(), H.transpose(), eigenvalues, tolerance);
+}
+
+double hautus_margin(const HautusResult& result) {
+  double margin = HUGE_VAL;
+  for (double s : result.min_singular_value) margin = std::min(margin, s);
+  return margin;
+}
+
+Eigen::VectorXcd sorted_eigenvalues(const Eigen::MatrixXd& A) {
+  Eigen::VectorXcd lambda = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
+  std::sort(lambda.data(), lambda.data() + lambda.size(),
+            [](const std::complex<double>& a, const std::complex<double>& b) {
+              if (a.real() != b.real()) return a.real() > b.real();
+              return a.imag() > b.imag();
+            });
+  return lambda;
 }
 
 Eigen::MatrixXd solve_lyapunov(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C) {
