@@ -33,6 +33,7 @@ struct Analysis {
   sim::ControllerSetup setup;
   StructuralAnalysis result;
   bool given_gains = false;
+  const ScenarioOptions* options = nullptr;
 };
 
 // The scenario options that do not change a linear, continuous-time analysis with the true
@@ -60,6 +61,7 @@ Analysis run_analysis(const AnalyzeOptions& o) {
   a.name = model.name.empty() ? file_label(o.path) : model.name;
   apply_controller_options(o.scenario, model, a.scenario);
   a.scenario.trajectory = make_trajectory(o.scenario, model);
+  a.options = &o.scenario;
   a.given_gains = !o.scenario.kp.empty() || !o.scenario.kd.empty() || !o.scenario.ki.empty();
   const NumericModel numeric(model);
   try {
@@ -132,11 +134,14 @@ void print_header(std::ostream& out, const Analysis& a, const std::string& path)
   out << fmt::format("operating point ({} trajectory): q_s = {}, q'_s = 0, held by tau_s = "
                      "N(q_s) = {}\n",
                      a.scenario.trajectory->name(), short_list(s.at.q), short_list(s.at.u));
+  std::string given;
+  for (const auto& [name, text] : {std::pair{"--kp", &a.options->kp}, {"--kd", &a.options->kd},
+                                   {"--ki", &a.options->ki}})
+    if (!text->empty()) given += std::string(given.empty() ? "" : ", ") + name;
   const std::string gains =
-      a.given_gains ? "the gains given (--kp, --kd, --ki)"
-                    : fmt::format("the default gains of bandwidth {} rad/s and damping {}",
-                                  short_number(a.scenario.bandwidth),
-                                  short_number(a.scenario.damping));
+      fmt::format("the default gains of bandwidth {} rad/s and damping {}{}",
+                  short_number(a.scenario.bandwidth), short_number(a.scenario.damping),
+                  given.empty() ? "" : " except those given: " + given);
   out << fmt::format("controller: {} with {}\n\n", control::strategy_name(a.setup.strategy),
                      a.setup.strategy == control::kOpenLoop ? "no gains" : gains);
 }

@@ -1,6 +1,6 @@
-// docs/cli.md's example outputs are the tool's real output: every fenced block that follows a
-// line `<!-- output of: mbgen ARGS ; mbgen ARGS ... -->` must equal what those commands print
-// (stdout, then stderr, each command in turn), run from the project's root.
+// The example outputs of docs/cli.md and docs/analyze.md are the tool's real output: every fenced
+// block that follows a line `<!-- output of: mbgen ARGS ; mbgen ARGS ... -->` must equal what
+// those commands print (stdout, then stderr, each command in turn), run from the project's root.
 #include "support/process.hpp"
 
 #include <gtest/gtest.h>
@@ -58,11 +58,12 @@ std::vector<Example> examples_of(const std::string& markdown) {
   return examples;
 }
 
-TEST(CliDocs, ExampleOutputsAreWhatTheToolPrints) {
+// Runs every example of the page (docs/NAME) and compares what it prints with the block.
+void expect_examples_true(const std::string& page, std::size_t at_least) {
   const fs::path root(MBGEN_SOURCE_DIR);
   const std::vector<Example> examples =
-      examples_of(mbgen::testing::read_text(root / "docs" / "cli.md"));
-  ASSERT_GE(examples.size(), 3u);
+      examples_of(mbgen::testing::read_text(root / "docs" / page));
+  ASSERT_GE(examples.size(), at_least);
   RunOptions options;
   options.cwd = root;
   for (const Example& e : examples) {
@@ -73,9 +74,13 @@ TEST(CliDocs, ExampleOutputsAreWhatTheToolPrints) {
       const RunResult r = run_program(argv, options);
       printed += r.out + r.err;
     }
-    EXPECT_EQ(printed, e.shown) << "docs/cli.md:" << e.line << ": the block shows other output "
-                                << "than its commands print; paste what they print";
+    EXPECT_EQ(printed, e.shown) << "docs/" << page << ":" << e.line << ": the block shows other "
+                                << "output than its commands print; paste what they print";
   }
 }
+
+TEST(CliDocs, ExampleOutputsAreWhatTheToolPrints) { expect_examples_true("cli.md", 3); }
+
+TEST(CliDocs, AnalyzeExampleIsWhatTheToolPrints) { expect_examples_true("analyze.md", 1); }
 
 }  // namespace
