@@ -83,10 +83,10 @@ std::string short_number(double x) {
   return fmt::format("{:.4g}", x);
 }
 
-std::string short_list(const Eigen::VectorXd& v) {
-  std::string out = "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) out += (i ? ", " : "") + short_number(v(i));
-  return out + "]";
+std::vector<std::string> short_items(const Eigen::VectorXd& v) {
+  std::vector<std::string> items;
+  for (Eigen::Index i = 0; i < v.size(); ++i) items.push_back(short_number(v(i)));
+  return items;
 }
 
 // An eigenvalue to 4 significant digits of its modulus: a part below 5e-5 |lambda| (the
@@ -103,8 +103,8 @@ std::string short_complex(std::complex<double> z, double scale) {
   return fmt::format("{:.4g}{}{}", re, im < 0 ? "-" : "+", imaginary);
 }
 
-// The values as a list, equal ones once with their count: "-20 (x4), 3.1".
-std::string eigenvalue_list(const Eigen::VectorXcd& values, double scale) {
+// The values as items of a list, equal ones once with their count: "-20 (x4)", "3.1".
+std::vector<std::string> eigenvalue_items(const Eigen::VectorXcd& values, double scale) {
   std::vector<std::pair<std::string, int>> seen;
   for (Eigen::Index k = 0; k < values.size(); ++k) {
     const std::string text = short_complex(values(k), scale);
@@ -116,10 +116,28 @@ std::string eigenvalue_list(const Eigen::VectorXcd& values, double scale) {
       ++it->second;
     }
   }
-  std::string out;
+  std::vector<std::string> items;
   for (const auto& [text, count] : seen)
-    out += (out.empty() ? "" : ", ") + text + (count > 1 ? fmt::format(" (x{})", count) : "");
-  return out;
+    items.push_back(text + (count > 1 ? fmt::format(" (x{})", count) : ""));
+  return items;
+}
+
+// "  label: a, b, c" with lines of at most 100 characters, continued under the first item.
+void print_wrapped(std::ostream& out, const std::string& label,
+                   const std::vector<std::string>& items) {
+  const std::string indent(label.size(), ' ');
+  std::string line = label;
+  bool first_on_line = true;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const std::string item = items[i] + (i + 1 < items.size() ? "," : "");
+    if (!first_on_line && line.size() + 1 + item.size() > 100) {
+      out << line << '\n';
+      line = indent;
+    }
+    line += " " + item;
+    first_on_line = false;
+  }
+  out << line << '\n';
 }
 
 std::string yes_no(bool b) { return b ? "yes" : "no"; }
@@ -127,13 +145,13 @@ std::string yes_no(bool b) { return b ? "yes" : "no"; }
 void print_header(std::ostream& out, const Analysis& a, const std::string& path) {
   const StructuralAnalysis& s = a.result;
   const int n = static_cast<int>(s.at.q.size());
-  out << fmt::format("{} ({}): {}, state x = [q; q'] of dimension {}, outputs y = q (the joint "
-                     "encoders)\n",
+  out << fmt::format("{} ({}): {}, state x = [q; q'] of dimension {}, outputs y = q\n",
                      a.name, file_label(path),
                      count_noun(n, "degree of freedom", "degrees of freedom"), 2 * n);
-  out << fmt::format("operating point ({} trajectory): q_s = {}, q'_s = 0, held by tau_s = "
-                     "N(q_s) = {}\n",
-                     a.scenario.trajectory->name(), short_list(s.at.q), short_list(s.at.u));
+  out << fmt::format("operating point ({} trajectory): x_s = [q_s; 0], held by u_s = N(q_s)\n",
+                     a.scenario.trajectory->name());
+  print_wrapped(out, "  q_s =", short_items(s.at.q));
+  print_wrapped(out, "  u_s =", short_items(s.at.u));
   std::string given;
   for (const auto& [name, text] : {std::pair{"--kp", &a.options->kp}, {"--kd", &a.options->kd},
                                    {"--ki", &a.options->ki}})
@@ -179,7 +197,7 @@ void print_linear(std::ostream& out, const StructuralAnalysis& s) {
   const int m = static_cast<int>(s.at.A.rows());
   const double scale = std::max(1.0, s.at.A.norm());
   out << "linearisation at (x_s, u_s): A = [0 I; dq''/dq dq''/dq'], B = [0; M(q_s)^-1]\n";
-  out << "  eigenvalues of A: " << eigenvalue_list(s.eigenvalues, scale) << '\n';
+  print_wrapped(out, "  eigenvalues of A:", eigenvalue_items(s.eigenvalues, scale));
   out << fmt::format("controllable: {} (Hautus: rank [lambda I - A | B] = {} at every "
                      "eigenvalue;\n  smallest singular value {})\n",
                      yes_no(s.controllability.controllable), m,
@@ -191,24 +209,22 @@ void print_linear(std::ostream& out, const StructuralAnalysis& s) {
 }
 
 // What the closed loop is for each law (docs/analyze.md).
-std::string loop_meaning(const Analysis& a) {
-  const ClosedLoop& c = a.result.closed_loop;
-  switch (a.setup.strategy) {
+std::string loop_meaning(control::StrategyKind kind) {
+  switch (kind) {
     case control::kOpenLoop:
-      return "linearised there (the plant under the constant torque N(q_s), no feedback)";
+      return "the plant under the constant torque N(q_s), no feedback";
     case control::kPd:
-      return fmt::format("linearised at its equilibrium q* = {} (Kp (q_s - q*) = N(q*))",
-                         short_list(c.equilibrium));
+      return "Kp (q_s - q*) = N(q*): without gravity compensation PD settles short of q_s";
     case control::kPdGravity:
-      return "linearised there (N(q) cancels gravity's stiffness)";
+      return "N(q) cancels gravity's stiffness: M e'' + Kd e' + Kp e = 0";
     case control::kAugmentedPd:
-      return "linearised there (at a set point the law of pd-gravity)";
+      return "at a set point the law of pd-gravity: M e'' + Kd e' + Kp e = 0";
     case control::kPid:
-      return "linearised there (x = [q; q'; int e dt], the integral holding N(q_s))";
+      return "x = [q; q'; int e dt], the integral holding N(q_s)";
     case control::kComputedTorque:
-      return "linearised there (e'' + Kd e' + Kp e = 0 in every joint)";
+      return "e'' + Kd e' + Kp e = 0 in every joint";
     case control::kLocal:
-      return "linearised there (A - B K)";
+      return "A - B K";
   }
   return "";
 }
@@ -219,9 +235,13 @@ void print_closed_loop(std::ostream& out, const Analysis& a) {
     out << "closed loop: " << c.message << '\n';
     return;
   }
-  out << fmt::format("closed loop: {} holding the set point q_s, {}\n",
-                     control::strategy_name(a.setup.strategy), loop_meaning(a));
-  out << "  poles: " << eigenvalue_list(c.poles, std::max(1.0, c.A.norm())) << '\n';
+  out << fmt::format("closed loop: {} holding the set point q_s, linearised at its equilibrium "
+                     "{}:\n  {}\n",
+                     control::strategy_name(a.setup.strategy),
+                     a.setup.strategy == control::kPd ? "q*" : "q_s",
+                     loop_meaning(a.setup.strategy));
+  if (a.setup.strategy == control::kPd) print_wrapped(out, "  q* =", short_items(c.equilibrium));
+  print_wrapped(out, "  poles:", eigenvalue_items(c.poles, std::max(1.0, c.A.norm())));
   const std::string largest = short_number(c.poles.real().maxCoeff());
   if (c.stable()) {
     out << fmt::format("  stable: the largest real part is {}\n", largest);
