@@ -3,6 +3,7 @@
 // closed-loop poles of computed torque, PD, PD + gravity, PID and local stabilization on a
 // single pendulum, hand-built pairs that lose controllability, observability or a relative
 // degree, and the command's JSON and exit codes.
+#include "mbgen/control/strategies.hpp"
 #include "mbgen/design/structure.hpp"
 #include "mbgen/dynamics/numeric_model.hpp"
 #include "mbgen/topology/model_io.hpp"
@@ -295,6 +296,67 @@ TEST(AnalyzeTest, OpenLoopPolesAreThePlantsOwn) {
       linearize_closed_loop(model, control::kOpenLoop, Eigen::Vector2d::Zero(), FeedbackGains{});
   ASSERT_TRUE(c.ok) << c.message;
   expect_same_roots(c.poles, double_pendulum_eigenvalues(double_pendulum_by_hand(0.0)), 1e-9);
+}
+
+// The loop as it runs: the control law of control/strategies.hpp (Strategy::compute, the code
+// the simulator and the firmware run) fed the true state, into the model's forward dynamics.
+Eigen::VectorXd running_loop(const NumericModel& model, control::Strategy<double, 8>& law,
+                             const Eigen::VectorXd& q_s, const Eigen::VectorXd& x) {
+  const int n = model.nv();
+  const Eigen::VectorXd q = x.head(n), qd = x.tail(n), zero = Eigen::VectorXd::Zero(n);
+  control::DynamicsTerms<double, 8> d;
+  d.M.resize(n, n);
+  d.C.resize(n, n);
+  d.N.resize(n, 1);
+  model.dynamics_terms(q.data(), qd.data(), d.M.data(), d.C.data(), d.N.data());
+  const control::ControlInput<double> in{q_s.data(), zero.data(), zero.data(),
+                                         q.data(),   qd.data(),   nullptr};
+  Eigen::VectorXd tau(n), qdd(n), f(2 * n);
+  law.compute(model, in, d, tau.data());
+  model.forward_dynamics(q.data(), qd.data(), tau.data(), qdd.data());
+  f << qd, qdd;
+  return f;
+}
+
+TEST(AnalyzeTest, EachLawsLinearisedLoopIsTheJacobianOfTheLoopThatRuns) {
+  // Central differences of the running loop at the equilibrium (step 1e-6: error ~1e-10
+  // relative) against closed_loop_from_linearization's A + B dtau/dx, for every law but PID,
+  // whose equilibrium needs the integral at Ki^-1 N(q_s), which Strategy keeps to itself (its
+  // loop is held against its characteristic polynomial above).
+  const NumericModel model(example_double_pendulum());
+  const Eigen::Vector2d q_s(0.4, -0.7);
+  const LocalDesign local = design_local_stabilization(model, q_s, 20.0, 1.0);
+  ASSERT_TRUE(local.ok());
+  for (int k = 0; k < control::kStrategyCount; ++k) {
+    const auto kind = static_cast<control::StrategyKind>(k);
+    if (kind == control::kPid) continue;
+    control::Strategy<double, 8> law;
+    ASSERT_TRUE(law.init(kind, 2, 0.0));
+    FeedbackGains g;
+    g.Kp = (Eigen::Matrix2d() << 300.0, 20.0, 20.0, 150.0).finished();
+    g.Kd = (Eigen::Matrix2d() << 30.0, 2.0, 2.0, 15.0).finished();
+    g.K = local.lqr.K;
+    Eigen::Map<Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(law.gains().Kp.data()) = g.Kp;
+    Eigen::Map<Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(law.gains().Kd.data()) = g.Kd;
+    Eigen::Map<Eigen::Matrix<double, 2, 4, Eigen::RowMajor>>(law.gains().K.data()) = g.K;
+    Eigen::Map<Eigen::Vector2d>(law.gains().u_s.data()) = local.u_s;
+    const ClosedLoop c = linearize_closed_loop(model, kind, q_s, g);
+    ASSERT_TRUE(c.ok) << control::strategy_name(kind) << ": " << c.message;
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(4);
+    x.head(2) = c.equilibrium;
+    EXPECT_LT(running_loop(model, law, q_s, x).norm(), 1e-9) << control::strategy_name(kind)
+                                                             << ": not an equilibrium";
+    Eigen::MatrixXd numeric(4, 4);
+    for (int j = 0; j < 4; ++j) {
+      Eigen::VectorXd dx = Eigen::VectorXd::Zero(4);
+      dx(j) = 1e-6;
+      numeric.col(j) =
+          (running_loop(model, law, q_s, x + dx) - running_loop(model, law, q_s, x - dx)) / 2e-6;
+    }
+    const Eigen::MatrixXd& analytic = c.A;
+    EXPECT_LT((numeric - analytic).norm(), 1e-6 * analytic.norm())
+        << control::strategy_name(kind) << ":\n" << numeric << "\nvs\n" << analytic;
+  }
 }
 
 // ---- Hand-built pairs ------------------------------------------------------------------------
