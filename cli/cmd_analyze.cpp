@@ -40,9 +40,10 @@ struct Analysis {
 // state fed back. add_strategy_options and add_gain_options declare them for simulate and
 // firmware; analyze takes them away again, so that they are unknown options (exit 2), except
 // --frequency and --phase, which make_trajectory reads: those are refused (docs/cli.md).
-constexpr const char* kOptionsWithoutEffect[] = {
-    "--estimator", "--no-anti-windup", "--no-limits",    "--no-effort-limits",
-    "--ekf-preset", "--ekf-bandwidth", "--ekf-q",        "--ekf-r"};
+constexpr const char* kOptionsWithoutEffect[] = {"--estimator",  "--no-anti-windup",
+                                                  "--no-limits",  "--no-effort-limits",
+                                                  "--ekf-preset", "--ekf-bandwidth",
+                                                  "--ekf-q",      "--ekf-r"};
 
 void refuse_options_that_do_not_apply(const AnalyzeOptions& o) {
   for (const char* name : {"--frequency", "--phase"}) {
