@@ -21,17 +21,7 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 out="${1:-out/plant}"
-if [[ -n "${MBGEN:-}" ]]; then
-  mbgen="$MBGEN"
-elif [[ -x "$root/build/cli/mbgen" ]]; then
-  mbgen="$root/build/cli/mbgen"
-else
-  mbgen="$(command -v mbgen || true)"
-fi
-if [[ -z "$mbgen" || ! -x "$mbgen" ]]; then
-  echo "run_plant.sh: no mbgen binary (build it, or set MBGEN=/path/to/mbgen)" >&2
-  exit 1
-fi
+source "$root/examples/find_mbgen.sh" run_plant.sh
 command -v python3 > /dev/null || { echo "run_plant.sh: python3 is needed for the table" >&2; exit 1; }
 mkdir -p "$out"
 

@@ -18,17 +18,7 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 out="${1:-out/reconfiguration}"
-if [[ -n "${MBGEN:-}" ]]; then
-  mbgen="$MBGEN"
-elif [[ -x "$root/build/cli/mbgen" ]]; then
-  mbgen="$root/build/cli/mbgen"
-else
-  mbgen="$(command -v mbgen || true)"
-fi
-if [[ -z "$mbgen" || ! -x "$mbgen" ]]; then
-  echo "run_scenarios.sh: no mbgen binary (build it, or set MBGEN=/path/to/mbgen)" >&2
-  exit 1
-fi
+source "$root/examples/find_mbgen.sh" run_scenarios.sh
 mkdir -p "$out"
 
 common=(--controller computed-torque --estimator ekf --noise 3e-4 --seed 1 --model generated)
