@@ -372,7 +372,8 @@ std::string gnuplot_script(const SimulationResult& r, const std::string& csv_pat
   auto column = [](int joint, int offset) { return 2 + 7 * joint + offset; };
   for (int i = 0; i < n; ++i) {
     s += "unset arrow\n" + arrows;
-    s += fmt::format("set ylabel {}\n",
+    // Joint names are module ids: printed as they are (noenhanced), not with "_" as subscript.
+    s += fmt::format("set ylabel {} noenhanced\n",
                      gnuplot_quote(fmt::format("{} [rad]", r.joint_names[static_cast<std::size_t>(i)])));
     s += i + 1 < panels ? "unset xlabel\n" : "";
     s += fmt::format(
@@ -382,10 +383,10 @@ std::string gnuplot_script(const SimulationResult& r, const std::string& csv_pat
         gnuplot_quote(csv_path), column(i, 0), column(i, 1), column(i, 4));
   }
   s += "unset arrow\n" + arrows;
-  s += "set ylabel 'error q_{des} - q [rad]'\nset xlabel 't [s]'\n";
+  s += "set ylabel 'error q_{des} - q [rad]' enhanced\nset xlabel 't [s]'\n";
   s += "plot ";
   for (int i = 0; i < n; ++i) {
-    s += fmt::format("{}{} using 1:(${} - ${}) with lines lw 1.5 title {}", i ? ", " : "",
+    s += fmt::format("{}{} using 1:(${} - ${}) with lines lw 1.5 title {} noenhanced", i ? ", " : "",
                      i ? "''" : gnuplot_quote(csv_path), column(i, 0), column(i, 1),
                      gnuplot_quote(r.joint_names[static_cast<std::size_t>(i)]));
   }
