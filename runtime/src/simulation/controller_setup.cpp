@@ -47,9 +47,7 @@ void setup_limits_and_ekf(const ResolvedModel& model, const Setup& setup,
   c.lower = setup.lower;
   c.upper = setup.upper;
   c.effort = setup.effort;
-  const double bandwidth = scenario.ekf_bandwidth > 0.0
-                               ? scenario.ekf_bandwidth
-                               : kEkfBandwidthRatio * scenario.bandwidth;
+  const double bandwidth = control::ekf_bandwidth(scenario.ekf_bandwidth, scenario.bandwidth);
   const EkfCovariances d = ekf_covariances(scenario.ekf_preset, n, scenario.noise_variance,
                                            bandwidth, scenario.control_dt);
   const Matrix W = given_or(scenario.ekf_W, 2 * n, "the EKF's W", Matrix::Identity(2 * n, 2 * n));
@@ -93,34 +91,20 @@ void plant_initial_state(const Setup& setup, const Scenario& scenario, Eigen::Ve
 
 EkfCovariances ekf_covariances(EkfPreset preset, int n, double noise_variance, double bandwidth,
                                double h) {
+  Eigen::VectorXd q(2 * n), r(n);
+  control::preset_covariance_diagonals(preset == EkfPreset::Original, n, noise_variance,
+                                       bandwidth, h, q.data(), r.data());
   EkfCovariances c;
-  c.Q = Matrix::Zero(2 * n, 2 * n);
-  if (preset == EkfPreset::Original) {
-    c.Q.diagonal() << Eigen::VectorXd::Constant(n, 0.1), Eigen::VectorXd::Constant(n, 1e-4);
-    c.R = Matrix::Identity(n, n);
-  } else {
-    // Random walks of the angle and of the velocity, each of which alone the filter would
-    // follow with the bandwidth w: Q_angle = R (w h)^2, Q_velocity = R (w^2 h)^2.
-    const double r = std::max(noise_variance, kMinSensorVariance);
-    const double wh = bandwidth * h;
-    for (int i = 0; i < n; ++i) {
-      c.Q(i, i) = r * wh * wh;
-      c.Q(n + i, n + i) = r * wh * bandwidth * wh * bandwidth;
-    }
-    c.R = r * Matrix::Identity(n, n);
-  }
+  c.Q = q.asDiagonal();
+  c.R = r.asDiagonal();
   c.P0 = c.Q;
   return c;
 }
 
 std::vector<int> topology_coupling(const ResolvedModel& model) {
-  std::vector<int> component;
-  for (const ResolvedJoint& joint : model.joints) {
-    int root = joint.index;
-    while (model.joints[static_cast<std::size_t>(root)].parent >= 0)
-      root = model.joints[static_cast<std::size_t>(root)].parent;
-    component.push_back(root);
-  }
+  std::vector<int> parent, component(model.joints.size());
+  for (const ResolvedJoint& joint : model.joints) parent.push_back(joint.parent);
+  control::topology_components(parent.data(), static_cast<int>(parent.size()), component.data());
   return component;
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "mbgen/control/control.hpp"
+#include "mbgen/control/ekf_covariances.hpp"
 #include "mbgen/control/ekf_dense.hpp"
 #include "mbgen/design/control_design.hpp"
 #include "mbgen/simulation/scenario.hpp"
@@ -42,10 +43,9 @@ struct ControllerSetup {
   std::vector<int> coupling;
 };
 
-/// The filter's bandwidth, as a multiple of the control bandwidth, when the scenario gives none.
-constexpr double kEkfBandwidthRatio = 0.75;
-/// R when the sensor model has no noise (rad^2): the filter needs a positive variance.
-constexpr double kMinSensorVariance = 1e-8;
+/// The filter's bandwidth ratio and least sensor variance (control/ekf_covariances.hpp).
+using control::kEkfBandwidthRatio;
+using control::kMinSensorVariance;
 
 struct EkfCovariances {
   Eigen::MatrixXd Q, P0, R;   // 2n x 2n, 2n x 2n, n x n
@@ -58,11 +58,12 @@ struct EkfCovariances {
 ///   white-noise-acceleration model q [h^3/3, h^2/2; h^2/2, h] whose density
 ///   q = bandwidth^4 R h gives the steady-state filter that bandwidth (rad/s); P0 = Q, since the
 ///   first estimate is the plant's known initial state.
+/// The rule is control::preset_covariance_diagonals's (the firmware's too).
 EkfCovariances ekf_covariances(EkfPreset preset, int n, double noise_variance, double bandwidth,
                                double h);
 
 /// The EKF's components from the topology: joint i's is the root of its subtree (its ancestor
-/// attached to the world), whose index names it.
+/// attached to the world), whose index names it (control::topology_components).
 std::vector<int> topology_coupling(const ResolvedModel& model);
 
 namespace detail {
