@@ -5,6 +5,7 @@
 
 #include "mbgen/firmware/firmware.hpp"
 #include "mbgen/simulation/feasibility.hpp"
+#include "mbgen/topology/descriptor_io.hpp"
 
 #include <fmt/format.h>
 
@@ -21,6 +22,7 @@ namespace fs = std::filesystem;
 
 struct FirmwareSettings {
   std::string path, output_dir, scalar = "float", target = "portable";
+  std::vector<std::string> also;   // the registry's other topologies
   ScenarioOptions scenario;
   double noise = 0.0;
   CLI::App* app = nullptr;
@@ -42,7 +44,34 @@ std::string canonical_command(const FirmwareSettings& s) {
   }
   for (const char* name : {"--no-anti-windup", "--no-limits", "--no-effort-limits"})
     if (s.app->get_option(name)->count() > 0) command += std::string(" ") + name;
+  for (const std::string& file : s.also) command += " --also " + file;
   return command;
+}
+
+// The canonical hash of a topology file (docs/descriptor.md); 0 for a file without a
+// descriptor (a resolved-model file, a type that is not built in) unless `required`, when the
+// encoder's error (naming the file) is thrown.
+std::uint64_t hash_of(const std::string& path, const ResolvedModel& model, bool required) {
+  if (model.modules.empty() && !required) return 0;
+  try {
+    return topology_hash(encode_descriptor_file(path));
+  } catch (const InputError&) {
+    if (required) throw;
+    return 0;
+  }
+}
+
+// --also: each file's model and hash; the main file then needs a hash too (the registry
+// switches back to it).
+void add_registry(const FirmwareSettings& settings, const ResolvedModel& model,
+                  firmware::FirmwareOptions& options) {
+  options.hash = hash_of(settings.path, model, !settings.also.empty());
+  for (const std::string& file : settings.also) {
+    firmware::RegisteredTopology t;
+    t.model = load_model(file);
+    t.hash = hash_of(file, t.model, true);
+    options.also.push_back(std::move(t));
+  }
 }
 
 int run_firmware(FirmwareSettings settings) {
@@ -66,6 +95,7 @@ int run_firmware(FirmwareSettings settings) {
   s.noise_variance = settings.noise;
   s.trajectory = make_trajectory(so, model);
   options.command_line = canonical_command(settings);
+  add_registry(settings, model, options);
 
   // Everything in memory before the first byte is written.
   firmware::FirmwareSources sources;
@@ -94,6 +124,12 @@ void add_firmware_command(CLI::App& root, Commands& commands) {
       ->check(non_empty_path())
       ->type_name("DIR");
   app->add_flag("-q,--quiet", settings->quiet, "Do not list the files written");
+  app->add_option("--also", settings->also,
+                  "Another topology file whose generated model the folder's registry holds "
+                  "(repeatable; modules keep their ids across files): at a reconfiguration "
+                  "to it the firmware runs its generated code")
+      ->type_name("FILE")
+      ->expected(1, -1);
   app->add_option("--scalar", settings->scalar, "Scalar type of the model and the controller")
       ->check(CLI::IsMember({"float", "double"}))
       ->capture_default_str();

@@ -80,6 +80,6 @@ configure_file(${CMAKE_CURRENT_SOURCE_DIR}/labels.cmake.in ${CMAKE_CURRENT_BINAR
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/labels.cmake)
 set(MBGEN_UNIT_EXECUTABLES ${MBGEN_TEST_EXECUTABLES})
 list(REMOVE_ITEM MBGEN_UNIT_EXECUTABLES test_firmware_targets test_firmware_host
-     test_descriptor_firmware test_generator
+     test_descriptor_firmware test_firmware_reconfiguration test_generator
      test_generated_golden test_install)
 add_custom_target(unit-tests DEPENDS ${MBGEN_UNIT_EXECUTABLES})

@@ -364,13 +364,123 @@ std::string numeric_joint_table(const ResolvedModel& model, const FirmwareOption
       modules);
 }
 
-// mbgen_firmware.cmake: what the folder's CMakeLists.txt needs to know about it.
+// mbgen_firmware.cmake: what the folder's CMakeLists.txt needs to know about it. The prefixes
+// are C identifiers (c_identifier), safe in CMake unquoted.
 std::string cmake_facts(const ResolvedModel& model, const FirmwareOptions& options) {
+  std::string models = c_identifier(model.name);
+  for (const RegisteredTopology& t : options.also) models += " " + c_identifier(t.model.name);
   return fmt::format("# {}\n# What the folder's CMakeLists.txt needs to know about it.\n"
-                     "set(MBGEN_FW_PREFIX {})\nset(MBGEN_FW_TARGET {})\nset(MBGEN_FW_SCALAR {})\n",
+                     "set(MBGEN_FW_PREFIX {})\nset(MBGEN_FW_TARGET {})\nset(MBGEN_FW_SCALAR {})\n"
+                     "# The generated models of the registry (model/<prefix>_dynamics.c each).\n"
+                     "set(MBGEN_FW_MODELS {})\n",
                      hash_comment(banner(model, options, escape::cmake_comment)),
                      c_identifier(model.name),
-                     target_name(options.target), scalar_name(options.scalar));
+                     target_name(options.target), scalar_name(options.scalar), models);
+}
+
+std::size_t module_count(const ResolvedModel& model) {
+  return std::max<std::size_t>(model.modules.size(), 1);
+}
+
+// The folder's default capacities: the largest registered topology's joints and modules.
+struct Capacities {
+  int dof = 0;
+  std::size_t modules = 0;
+};
+Capacities default_capacities(const ResolvedModel& model, const FirmwareOptions& options) {
+  Capacities c{model.nv(), module_count(model)};
+  for (const RegisteredTopology& t : options.also) {
+    c.dof = std::max(c.dof, t.model.nv());
+    c.modules = std::max(c.modules, module_count(t.model));
+  }
+  return c;
+}
+
+// The registry's topologies: the main one first, then --also's; with their generated code.
+struct RegistryRow {
+  const ResolvedModel* model;
+  std::uint64_t hash;
+  const GeneratedCode* code;
+};
+
+// The refusal at compile time of capacities below a registered topology's size.
+std::string capacity_checks(const std::vector<RegistryRow>& rows) {
+  std::string s;
+  for (const RegistryRow& r : rows) {
+    s += fmt::format("#if MBGEN_FW_MAX_DOF < {0}\n#error \"MBGEN_FW_MAX_DOF is below the {0} "
+                     "joints of a registered topology ({1})\"\n#endif\n",
+                     r.model->nv(), r.code->prefix);
+    s += fmt::format("#if MBGEN_FW_MAX_MODULES < {0}\n#error \"MBGEN_FW_MAX_MODULES is below the "
+                     "{0} modules of a registered topology ({1})\"\n#endif\n",
+                     module_count(*r.model), r.code->prefix);
+  }
+  return s;
+}
+
+// One member of the registry's model type: the registry function `f` (function_registry.hpp)
+// dispatched to entry k's generated model by a switch, direct calls only (the control step's
+// stack stays statically bounded: docs/targets.md).
+std::string dispatch_member(const FunctionSpec& f, std::size_t entries) {
+  std::string params, args;
+  for (const ArraySpec& a : f.inputs) {
+    params += std::string(params.empty() ? "" : ", ") + "const Scalar* " + a.name;
+    args += std::string(args.empty() ? "" : ", ") + a.name;
+  }
+  for (const ArraySpec& a : f.outputs) {
+    params += std::string(", Scalar* ") + a.name;
+    args += std::string(", ") + a.name;
+  }
+  std::string s = fmt::format("  void {}({}) const {{\n    switch (entry_) {{\n", f.name, params);
+  for (std::size_t k = 0; k < entries; ++k)
+    s += fmt::format("      case {0}: kModel{0}.{1}({2}); return;\n", k, f.name, args);
+  return s + "      default: return;\n    }\n  }\n";
+}
+
+// The registry's model type: entry k's generated model behind the model interface
+// (control/model_interface.hpp), chosen at run time.
+std::string registry_model_class(std::size_t entries) {
+  std::string s = "// Entry k's generated model behind the model interface, chosen at run time by "
+                  "a switch\n// (no function pointers: the stack checker follows every call).\n"
+                  "class Model {\n public:\n  typedef mbgen_scalar Scalar;\n"
+                  "  Model() : entry_(0) {}\n"
+                  "  // Out of range: nv() is 0 and every call does nothing.\n"
+                  "  explicit Model(int entry) : entry_(entry) {}\n"
+                  "  int entry() const { return entry_; }\n"
+                  "  int nv() const {\n"
+                  "    return entry_ >= 0 && entry_ < kCount ? kEntries[entry_].dof : 0;\n  }\n\n";
+  for (const FunctionSpec& f : kEmittedFunctions) s += dispatch_member(f, entries);
+  return s + "\n private:\n  int entry_;\n};\n\n";
+}
+
+// src/mbgen_registry.hpp: canonical topology hash -> generated model (docs/firmware.md, "The
+// model registry"). Entry 0 is the folder's own topology (hash 0 if it has no descriptor); the
+// models are stateless constant objects, so nothing is initialised at start-up.
+std::string registry_header(const ResolvedModel& model, const FirmwareOptions& options,
+                            const std::vector<RegistryRow>& rows) {
+  std::string s = "// " + slash_comment(banner(model, options)) + "\n";
+  s += "// The model registry: each registered topology's canonical hash (docs/descriptor.md) "
+       "and its\n// generated model. Included by mbgen_firmware.cpp only.\n"
+       "#ifndef MBGEN_REGISTRY_HPP\n#define MBGEN_REGISTRY_HPP\n\n"
+       "#include \"mbgen_firmware.h\"\n";
+  for (const RegistryRow& r : rows) s += fmt::format("#include \"{}\"\n", r.code->wrapper_file);
+  s += "\n" + capacity_checks(rows) + "\nnamespace mbgen_registry {\n\n";
+  s += "struct Entry {\n  unsigned long long hash;   // 0: none (no descriptor)\n"
+       "  const char* name;   // the model's C prefix\n  int dof;\n  int modules;\n};\n\n";
+  s += fmt::format("static const int kCount = {};\n", rows.size());
+  s += fmt::format("static const Entry kEntries[{}] = {{\n", rows.size());
+  for (const RegistryRow& r : rows)
+    s += fmt::format("    {{0x{:016x}ull, {}, {}, {}}},\n", r.hash, escape::c_string(r.code->prefix),
+                     r.model->nv(), module_count(*r.model));
+  s += "};\n\n";
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    s += fmt::format("static const mbgen_generated::{} kModel{} = mbgen_generated::{}();\n",
+                     rows[k].code->class_name, k, rows[k].code->class_name);
+  s += "\n" + registry_model_class(rows.size());
+  s += "// The entry of a canonical topology hash, or -1.\n"
+       "inline int find(unsigned long long hash) {\n"
+       "  for (int k = 0; hash != 0 && k < kCount; ++k)\n    if (kEntries[k].hash == hash) return k;\n"
+       "  return -1;\n}\n\n}  // namespace mbgen_registry\n\n#endif  // MBGEN_REGISTRY_HPP\n";
+  return s;
 }
 
 bool is_numeric_fallback_file(const std::string& skeleton_path) {
@@ -383,6 +493,7 @@ std::vector<FirmwareFile> hand_written_files(const ResolvedModel& model,
   const NumericModel numeric(model);
   const sim::ControllerSetup setup = sim::controller_setup(model, numeric, options.scenario);
   const std::vector<Module> modules = module_table(model);
+  const Capacities capacities = default_capacities(model, options);
   const double h = options.scenario.control_dt;
   std::map<std::string, std::string> hand_written = embedded_skeleton_files();
   hand_written.insert(embedded_board_files().begin(), embedded_board_files().end());
@@ -398,6 +509,8 @@ std::vector<FirmwareFile> hand_written_files(const ResolvedModel& model,
         fmt::arg("prefix", c_identifier(model.name)), fmt::arg("model", escape::markdown_text(model.name)),
         fmt::arg("model_code", escape::markdown_code(model.name)),
         fmt::arg("dof", model.nv()), fmt::arg("modules", modules.size()),
+        fmt::arg("max_dof", capacities.dof), fmt::arg("max_modules", capacities.modules),
+        fmt::arg("registered", options.also.size() + 1),
         fmt::arg("scalar", scalar_name(options.scalar)),
         fmt::arg("target", target_name(options.target)),
         fmt::arg("controller", control::strategy_name(options.scenario.controller)),
@@ -410,6 +523,27 @@ std::vector<FirmwareFile> hand_written_files(const ResolvedModel& model,
     files.push_back({name.substr(0, name.size() - 3), filled});
   }
   return files;
+}
+
+// The registry's topologies must be told apart by name (their C prefixes: the symbols and
+// files of model/) and by hash, and each needs joints and a descriptor.
+void check_registry(const ResolvedModel& model, const FirmwareOptions& options) {
+  std::map<std::string, std::string> prefixes{{c_identifier(model.name), model.name},
+                                              {c_identifier(model.name) + "_plant", model.name}};
+  std::map<std::uint64_t, std::string> hashes;
+  if (options.hash != 0) hashes[options.hash] = model.name;
+  for (const RegisteredTopology& t : options.also) {
+    const std::string quoted = "--also topology \"" + t.model.name + "\"";
+    if (t.model.nv() < 1) throw sim::ScenarioError(quoted + " has no joints to control");
+    if (t.hash == 0) throw sim::ScenarioError(quoted + " has no topology hash");
+    if (!hashes.emplace(t.hash, t.model.name).second)
+      throw sim::ScenarioError(quoted + " is the topology of \"" + hashes[t.hash] +
+                               "\" (the same topology hash)");
+    const std::string prefix = c_identifier(t.model.name);
+    if (!prefixes.emplace(prefix, t.model.name).second)
+      throw sim::ScenarioError(quoted + " has the C prefix " + prefix + " of topology \"" +
+                               prefixes[prefix] + "\": give one of them another \"name\"");
+  }
 }
 
 }  // namespace
@@ -446,11 +580,20 @@ FirmwareSources generate_firmware(const ResolvedModel& model, const FirmwareOpti
   GenerateOptions plant_options;
   plant_options.command_line = options.command_line;
   const GeneratedCode plant = generator::generate(plant_model, plant_options);
+  check_registry(model, options);
+  std::vector<GeneratedCode> also_code;
+  for (const RegisteredTopology& t : options.also) also_code.push_back(generator::generate(t.model, generate));
+  std::vector<RegistryRow> rows{{&model, options.hash, &code}};
+  for (std::size_t k = 0; k < options.also.size(); ++k)
+    rows.push_back({&options.also[k].model, options.also[k].hash, &also_code[k]});
 
   auto add = [&out](const std::string& path, const std::string& text) {
     out.files.push_back({path, text});
   };
   for (const GeneratedFile& f : code.files) add("model/" + f.name, f.text);
+  for (const GeneratedCode& c : also_code)
+    for (const GeneratedFile& f : c.files) add("model/" + f.name, f.text);
+  add("src/mbgen_registry.hpp", registry_header(model, options, rows));
   for (const GeneratedFile& f : plant.files)   // the C files; the host needs no wrapper
     if (f.name != plant.wrapper_file) add("host/" + f.name, f.text);
   for (const auto& [name, text] : embedded_control_headers())
@@ -474,6 +617,7 @@ FirmwareSources generate_firmware(const ResolvedModel& model, const FirmwareOpti
 
 std::vector<FirmwareFile> numeric_fallback_files(const ResolvedModel& model,
                                                  const FirmwareOptions& options) {
+  const Capacities capacities = default_capacities(model, options);
   std::vector<FirmwareFile> files;
   for (const auto& [name, text] : embedded_tree_headers())
     files.push_back({"numeric/mbgen/dynamics/tree/" + name, text});
@@ -488,7 +632,8 @@ std::vector<FirmwareFile> numeric_fallback_files(const ResolvedModel& model,
     files.push_back({name.substr(0, name.size() - 3),
                      fmt::format(fmt::runtime(text), fmt::arg("banner", banner(model, options)),
                                  fmt::arg("dof", model.nv()),
-                                 fmt::arg("modules", std::max<std::size_t>(model.modules.size(), 1)),
+                                 fmt::arg("capacity", capacities.dof),
+                                 fmt::arg("modules", capacities.modules),
                                  fmt::arg("scalar", scalar_name(options.scalar)))});
   }
   files.push_back({"src/mbgen_numeric_joints.hpp", numeric_joint_table(model, options)});

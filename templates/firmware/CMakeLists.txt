@@ -15,8 +15,17 @@ endif()
 option(MBGEN_FW_WARNINGS "Compile with -Wall -Wextra" ON)
 set(MBGEN_FW_PLANT rk4 CACHE STRING "The host build's plant: rk4 (the model in double) or mujoco")
 
+# Capacities (docs/firmware.md): the most joints and modules of any topology the firmware
+# holds; empty: the largest topology of the registry (src/mbgen_firmware.h).
+set(MBGEN_FW_MAX_DOF "" CACHE STRING "Most joints of a topology the firmware holds (empty: the largest registered)")
+set(MBGEN_FW_MAX_MODULES "" CACHE STRING "Most modules of a topology the firmware holds (empty: the largest registered)")
+
+set(MBGEN_FW_MODEL_SOURCES)
+foreach(model IN LISTS MBGEN_FW_MODELS)
+  list(APPEND MBGEN_FW_MODEL_SOURCES model/${model}_dynamics.c)
+endforeach()
 add_library(mbgen_firmware STATIC
-  model/${MBGEN_FW_PREFIX}_dynamics.c
+  ${MBGEN_FW_MODEL_SOURCES}
   src/mbgen_firmware.cpp
   src/mbgen_numeric.cpp
   src/mbgen_hal_default.c)
@@ -25,6 +34,14 @@ target_include_directories(mbgen_firmware PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/control
   ${CMAKE_CURRENT_SOURCE_DIR}/numeric
   ${CMAKE_CURRENT_SOURCE_DIR}/src)
+if(MBGEN_FW_MAX_DOF)
+  target_compile_definitions(mbgen_firmware PUBLIC MBGEN_FW_MAX_DOF=${MBGEN_FW_MAX_DOF}
+                             MBGEN_NUMERIC_CAPACITY=${MBGEN_FW_MAX_DOF})
+endif()
+if(MBGEN_FW_MAX_MODULES)
+  target_compile_definitions(mbgen_firmware PUBLIC MBGEN_FW_MAX_MODULES=${MBGEN_FW_MAX_MODULES}
+                             MBGEN_NUMERIC_MAX_MODULES=${MBGEN_FW_MAX_MODULES})
+endif()
 set_target_properties(mbgen_firmware PROPERTIES
   C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
   CXX_STANDARD 11 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)

@@ -1,11 +1,14 @@
-// The control step (mbgen_firmware.h): one control::Control at the model's exact size in static
-// storage, the desired trajectory from the table of mbgen_config.hpp, and the message flow
-// between the modules and the base through the HAL. C++11, no heap, no exceptions, no RTTI, no
+// The control step (mbgen_firmware.h): one control::Control over the registry's model type
+// (mbgen_registry::Model, any generated model of mbgen_registry.hpp, chosen by a switch) at the
+// folder's capacity MBGEN_FW_MAX_DOF in static storage, the desired trajectory from the
+// table of mbgen_config.hpp, and the message flow between the modules and the base through the
+// HAL. C++11, no heap, no exceptions, no RTTI, no
 // recursion, no stdio.
 #include "mbgen_firmware.h"
 
 #include "mbgen_config.hpp"
 #include "mbgen_hal.h"
+#include "mbgen_registry.hpp"
 #include "mbgen/control/trajectory_table.hpp"
 
 #include <math.h>
@@ -20,21 +23,27 @@ namespace config = mbgen_config;
 using config::kDof;
 using config::kModules;
 typedef config::Scalar Scalar;
+const int kMaxDof = MBGEN_FW_MAX_DOF;
+#if MBGEN_FW_MAX_DOF < MBGEN_FW_DOF
+#error "MBGEN_FW_MAX_DOF is below the joints of the folder's own topology (MBGEN_FW_DOF)"
+#endif
 #if defined(MBGEN_FW_DENSE_EKF)
 // The dense filter of the first version, for `mbgen profile`'s comparison (docs/profile.md).
-typedef mbgen::control::DenseEkf<Scalar, kDof> Filter;
+typedef mbgen::control::DenseEkf<Scalar, kMaxDof> Filter;
 #else
-typedef mbgen::control::Ekf<Scalar, kDof> Filter;
+typedef mbgen::control::Ekf<Scalar, kMaxDof> Filter;
 #endif
-typedef mbgen::control::Control<config::Model, kDof, Scalar, Filter> ControlType;
+typedef mbgen::control::Control<mbgen_registry::Model, kMaxDof, Scalar, Filter> ControlType;
 
-config::Model g_model;
+// The model the controller runs (it holds it by pointer): at start-up the registry's entry 0,
+// the folder's own topology.
+mbgen_registry::Model g_active;
 ControlType g_control;
 bool g_ready = false;
 long g_sample = 0;                    // the organism step's k
-Scalar g_q_d[kDof], g_qd_d[kDof], g_qdd_d[kDof];
-Scalar g_y[kDof];                     // the base's latest hinge angles
-Scalar g_tau[kDof];
+Scalar g_q_d[kMaxDof], g_qd_d[kMaxDof], g_qdd_d[kMaxDof];
+Scalar g_y[kMaxDof];                  // the base's latest hinge angles
+Scalar g_tau[kMaxDof];
 // Per module: the setpoint that arrived since the module last applied one, and the command.
 mbgen_message g_setpoint[kModules];
 bool g_setpoint_fresh[kModules];
@@ -42,6 +51,7 @@ int g_missed[kModules];               // samples in a row without a setpoint
 Scalar g_command[kModules];           // the torque last commanded
 
 bool valid_module(int module) { return module >= 0 && module < kModules; }
+bool valid_entry(int entry) { return entry >= 0 && entry < mbgen_registry::kCount; }
 
 // The covariances of mbgen_config.hpp on the filter. The host checked them
 // (sim::controller_setup): the filter refuses none of them.
@@ -106,7 +116,8 @@ void ensure_ready() {
 extern "C" {
 
 int mbgen_fw_init(void) {
-  if (!g_control.init(g_model, config::kStrategy, config::kEstimator,
+  g_active = mbgen_registry::Model(0);
+  if (!g_control.init(g_active, config::kStrategy, config::kEstimator,
                       Scalar(config::kSampleTime)))
     return -1;
   Scalar lower[kDof], upper[kDof], effort[kDof];
@@ -117,7 +128,7 @@ int mbgen_fw_init(void) {
   }
   g_control.set_limits(lower, upper, effort);
   g_control.strategy().set_anti_windup(config::kAntiWindup);
-  mbgen::control::Gains<Scalar, kDof>& g = g_control.strategy().gains();
+  mbgen::control::Gains<Scalar, kMaxDof>& g = g_control.strategy().gains();
   g.Kp.assign(config::kKp);
   g.Kd.assign(config::kKd);
   g.Ki.assign(config::kKi);
@@ -218,7 +229,7 @@ void mbgen_fw_run(long steps) {
 
 void mbgen_fw_ekf_predict(void) {
   ensure_ready();
-  g_control.ekf().predict(g_model, g_control.tau(), g_control.terms(),
+  g_control.ekf().predict(g_active, g_control.tau(), g_control.terms(),
                           Scalar(config::kSampleTime));
 }
 
@@ -252,6 +263,18 @@ double mbgen_fw_module_effort(int module) {
 }
 int mbgen_fw_joint_module(int joint) {
   return joint >= 0 && joint < kDof ? config::kJointModule[joint] : -1;
+}
+
+int mbgen_fw_registry_find(unsigned long long hash) { return mbgen_registry::find(hash); }
+
+unsigned long long mbgen_fw_registry_hash(int entry) {
+  return valid_entry(entry) ? mbgen_registry::kEntries[entry].hash : 0ull;
+}
+const char* mbgen_fw_registry_name(int entry) {
+  return valid_entry(entry) ? mbgen_registry::kEntries[entry].name : "";
+}
+int mbgen_fw_registry_dof(int entry) {
+  return valid_entry(entry) ? mbgen_registry::kEntries[entry].dof : 0;
 }
 
 }  // extern "C"

@@ -9,11 +9,19 @@
 #include "mbgen/topology/resolved_model.hpp"
 #include "mbgen/simulation/simulation.hpp"
 
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
 
 namespace mbgen::firmware {
+
+/// A topology of the folder's model registry (docs/firmware.md, "The model registry"): its
+/// resolved model and its canonical topology hash (descriptor_hash.hpp, from its descriptor).
+struct RegisteredTopology {
+  ResolvedModel model;
+  std::uint64_t hash = 0;
+};
 
 struct FirmwareOptions {
   generator::Scalar scalar = generator::Scalar::Float;   // the embedded default
@@ -23,6 +31,11 @@ struct FirmwareOptions {
   /// disturbances) are the host build's command-line options instead.
   sim::Scenario scenario;
   std::string command_line;               // how to regenerate, for the banners
+  /// The main topology's canonical hash; 0 when it has no descriptor (a resolved-model file):
+  /// it is then not in the registry.
+  std::uint64_t hash = 0;
+  /// The other topologies with generated code in the folder (`--also`), in the given order.
+  std::vector<RegisteredTopology> also;
 };
 
 struct FirmwareFile {
