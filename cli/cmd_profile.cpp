@@ -26,6 +26,7 @@ struct ProfileCommandOptions {
   double control_dt = 1e-3, bandwidth = 20.0, damping = 1.0, noise = 0.0;
   std::string ekf_preset = "sensor";
   std::uint64_t seed = 1;
+  std::string reconfigure_to;
 };
 
 int run_profile_command(const ProfileCommandOptions& o) {
@@ -55,6 +56,11 @@ int run_profile_command(const ProfileCommandOptions& o) {
   p.noise_variance = o.noise;
   p.ekf_preset = *sim::parse_ekf_preset(o.ekf_preset);
   p.seed = o.seed;
+  if (!o.reconfigure_to.empty()) {
+    load_model(o.reconfigure_to);   // a missing or invalid file names itself (exit 2)
+    p.topology_file = o.path;
+    p.reconfigure_to = o.reconfigure_to;
+  }
   profile::Profile profile;
   try {
     profile = profile::run_profile(model, file_label(o.path), p);
@@ -111,6 +117,10 @@ void add_profile_command(CLI::App& root, Commands& commands) {
       ->check(CLI::IsMember({"sensor", "original"}))
       ->capture_default_str();
   app->add_option("--seed", o->seed, "Seed of the profiled state")->capture_default_str();
+  app->add_option("--reconfigure-to", o->reconfigure_to,
+                  "Also profile, on QEMU, a reconfiguration to this topology: the cycles from "
+                  "its descriptor's arrival to the first control step with its numeric model, "
+                  "by stage, and bad descriptors refused");
   app->footer("Blackfin cycles: the Blackfin target's operation counts times the emulated "
               "float cost table; Cortex-M4F cycles: QEMU instruction counts when "
               "arm-none-eabi-gcc and qemu-system-arm are installed, else the FPU cost table. "

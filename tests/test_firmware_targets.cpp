@@ -12,13 +12,12 @@
 #include "mbgen/firmware/firmware.hpp"
 #include "mbgen/targets/cortex_m4.hpp"
 #include "mbgen/topology/model_io.hpp"
+#include "support/file_lock.hpp"
 #include "support/random_models.hpp"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
-#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -152,24 +151,7 @@ std::uint64_t hash_tree(const fs::path& dir, std::uint64_t h = 14695981039346656
   return h;
 }
 
-// An exclusive lock on `path` for the lifetime of the object.
-class FileLock {
- public:
-  explicit FileLock(const fs::path& path) : fd_(open(path.c_str(), O_RDWR | O_CREAT, 0644)) {
-    if (fd_ < 0 || flock(fd_, LOCK_EX) != 0) {
-      throw std::runtime_error("cannot lock " + path.string());
-    }
-  }
-  ~FileLock() {
-    flock(fd_, LOCK_UN);
-    close(fd_);
-  }
-  FileLock(const FileLock&) = delete;
-  FileLock& operator=(const FileLock&) = delete;
-
- private:
-  int fd_;
-};
+using mbgen::testing::FileLock;
 
 void set_up_suite() {
   g_suite = new Suite;

@@ -9,6 +9,7 @@
 #include "mbgen/dynamics/numeric_model.hpp"
 
 #include "profile_counting.hpp"
+#include "profile_reconfiguration.hpp"
 
 #include <fmt/format.h>
 
@@ -139,19 +140,6 @@ bool is_loop_code(const std::string& name) {
   return name.rfind("ekf_", 0) == 0 || name.rfind("control_step", 0) == 0;
 }
 
-namespace {
-
-constexpr double kCortexM4GoalHz = 1000.0;
-constexpr double kBlackfinGoalHz = 100.0;
-constexpr int kWarmupSamples = 3;   // the EKF has predicted and corrected before the profiled one
-
-using Clock = std::chrono::steady_clock;
-
-// Uniform in [lo, hi) from the top 53 bits: the same sequence with every standard library.
-double uniform(std::mt19937_64& engine, double lo, double hi) {
-  return lo + (hi - lo) * static_cast<double>(engine() >> 11) * 0x1.0p-53;
-}
-
 // The profiled scenario: the controller of the options on the trajectory the examples run (the
 // gait for a legged organism, else the sine wave along the joints, both at their defaults).
 sim::Scenario profile_scenario(const ResolvedModel& model, const ProfileOptions& options,
@@ -170,6 +158,19 @@ sim::Scenario profile_scenario(const ResolvedModel& model, const ProfileOptions&
   s.trajectory = legged ? sim::gait_trajectory(model, d.amplitude, d.frequency, d.phase)
                         : sim::sine_trajectory(model.nv(), d.amplitude, d.frequency, d.phase);
   return s;
+}
+
+namespace {
+
+constexpr double kCortexM4GoalHz = 1000.0;
+constexpr double kBlackfinGoalHz = 100.0;
+constexpr int kWarmupSamples = 3;   // the EKF has predicted and corrected before the profiled one
+
+using Clock = std::chrono::steady_clock;
+
+// Uniform in [lo, hi) from the top 53 bits: the same sequence with every standard library.
+double uniform(std::mt19937_64& engine, double lo, double hi) {
+  return lo + (hi - lo) * static_cast<double>(engine() >> 11) * 0x1.0p-53;
 }
 
 // The profiled controller: sim::controller_setup's gains (at the trajectory's operating point),
@@ -384,6 +385,7 @@ struct QemuCounts {
   std::map<std::string, InstructionMix> mix;     // the trace, weighted (instruction_mix.hpp)
   std::string note;   // what was measured, or why not
   std::string reason; // why not, alone (for --emulator's error)
+  std::optional<ReconfigurationProfile> reconfiguration;   // with --reconfigure-to
 };
 
 // A folder for the firmware and its cross build: the given one (kept), else a temporary one
@@ -459,10 +461,20 @@ QemuCounts qemu_counts(const ResolvedModel& model, const ProfileOptions& o) {
     const sim::Scenario& s = f.scenario;
     const WorkDir dir(o.work_dir);
     const std::string firmware = (dir.path() / "firmware").string();
-    write_firmware(generate_firmware(model, f), firmware);
-    const CortexM4Build build = build_cortex_m4(firmware, (dir.path() / "build").string());
+    const FirmwareSources folder = generate_firmware(model, f);
+    write_firmware(folder, firmware);
+    CortexM4Options build_options;
+    if (!o.reconfigure_to.empty()) {   // the reconfiguration images in the same build
+      build_options.reconfigure_input_dir = (dir.path() / "reconfigure-input").string();
+      write_reconfigure_input(build_options.reconfigure_input_dir,
+                              reconfigure_input(model, folder, o));
+    }
+    const CortexM4Build build =
+        build_cortex_m4(firmware, (dir.path() / "build").string(), build_options);
     const CortexM4Profile profile = profile_on_qemu(build);
     collect_qemu_counts(build, dir.path().string(), profile, out);
+    if (!o.reconfigure_to.empty())
+      out.reconfiguration = measure_reconfiguration(build, dir.path().string(), o);
     out.ok = true;
     out.note = fmt::format(
         "Cortex-M4F: cycles from the instructions executed on QEMU mps2-an386 ({} trajectory), "
@@ -778,14 +790,17 @@ Profile run_profile(const ResolvedModel& model, const std::string& topology_labe
   const CodeCounts counts = count_code(model, options, setup, ekf_setup);
   const auto host = host_times(model, numeric, options, setup, ekf_setup);
 
+  const bool reconfiguration = !options.reconfigure_to.empty();
+  if (reconfiguration) check_reconfiguration_options(options);
   QemuCounts qemu;
   if (options.emulator == EmulatorUse::Off) {
     qemu.note = "Cortex-M4F cycles from the cost table (--no-emulator)";
   } else {
     qemu = qemu_counts(model, options);
-    if (!qemu.ok && options.emulator == EmulatorUse::Required)
+    if (!qemu.ok && (options.emulator == EmulatorUse::Required || reconfiguration))
       throw EmulatorUnavailable(qemu.reason);
   }
+  p.reconfiguration = qemu.reconfiguration;
   p.cortex_m4_source = qemu.ok ? "qemu" : "cost-table";
   p.emulator_note = qemu.note;
 
@@ -840,7 +855,9 @@ std::string profile_json(const Profile& p) {
   for (std::size_t i = 0; i < p.goals.size(); ++i)
     s += fmt::format("{}\n  {}: {}", i ? "," : "", json_string(p.goals[i].processor),
                      goal_json(p.goals[i]));
-  s += "}}\n";
+  s += "}";
+  if (p.reconfiguration) s += ",\n\"reconfiguration\": " + reconfiguration_json(*p.reconfiguration);
+  s += "}\n";
   return s;
 }
 
@@ -882,6 +899,7 @@ std::string profile_text(const Profile& p) {
                        worst = std::max(worst, p.required_torque[i] / p.effort[i]);
                      return worst;
                    }() * 100.0);
+  if (p.reconfiguration) s += reconfiguration_text(*p.reconfiguration);
   return s;
 }
 

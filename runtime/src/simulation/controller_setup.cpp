@@ -1,6 +1,7 @@
 // The parts of controller_setup that do not depend on the controller's model type.
 #include "mbgen/simulation/controller_setup.hpp"
 
+#include "mbgen/control/ekf_presets.hpp"
 #include "mbgen/plant/joint_limits.hpp"
 
 #include <algorithm>
@@ -94,33 +95,28 @@ void plant_initial_state(const Setup& setup, const Scenario& scenario, Eigen::Ve
 EkfCovariances ekf_covariances(EkfPreset preset, int n, double noise_variance, double bandwidth,
                                double h) {
   EkfCovariances c;
-  c.Q = Matrix::Zero(2 * n, 2 * n);
   if (preset == EkfPreset::Original) {
+    c.Q = Matrix::Zero(2 * n, 2 * n);
     c.Q.diagonal() << Eigen::VectorXd::Constant(n, 0.1), Eigen::VectorXd::Constant(n, 1e-4);
     c.R = Matrix::Identity(n, n);
-  } else {
-    // Random walks of the angle and of the velocity, each of which alone the filter would
-    // follow with the bandwidth w: Q_angle = R (w h)^2, Q_velocity = R (w^2 h)^2.
-    const double r = std::max(noise_variance, kMinSensorVariance);
-    const double wh = bandwidth * h;
-    for (int i = 0; i < n; ++i) {
-      c.Q(i, i) = r * wh * wh;
-      c.Q(n + i, n + i) = r * wh * bandwidth * wh * bandwidth;
-    }
-    c.R = r * Matrix::Identity(n, n);
+    c.P0 = c.Q;
+    return c;
   }
-  c.P0 = c.Q;
+  // The rule the firmware applies too (control/ekf_presets.hpp); row-major there, and Q, P0, R
+  // are symmetric.
+  std::vector<double> Q(4 * n * n), P0(Q.size()), R(static_cast<std::size_t>(n) * n);
+  control::sensor_preset_covariances(n, std::max(noise_variance, kMinSensorVariance), bandwidth,
+                                     h, Q.data(), P0.data(), R.data());
+  c.Q = Eigen::Map<const Matrix>(Q.data(), 2 * n, 2 * n);
+  c.P0 = Eigen::Map<const Matrix>(P0.data(), 2 * n, 2 * n);
+  c.R = Eigen::Map<const Matrix>(R.data(), n, n);
   return c;
 }
 
 std::vector<int> topology_coupling(const ResolvedModel& model) {
-  std::vector<int> component;
-  for (const ResolvedJoint& joint : model.joints) {
-    int root = joint.index;
-    while (model.joints[static_cast<std::size_t>(root)].parent >= 0)
-      root = model.joints[static_cast<std::size_t>(root)].parent;
-    component.push_back(root);
-  }
+  std::vector<int> parent, component(model.joints.size());
+  for (const ResolvedJoint& joint : model.joints) parent.push_back(joint.parent);
+  control::topology_components(static_cast<int>(parent.size()), parent.data(), component.data());
   return component;
 }
 

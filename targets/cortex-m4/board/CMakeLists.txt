@@ -6,6 +6,9 @@
 #   numeric_check.elf      the numeric fallback's results at a fixed state, bit for bit
 #   profile_dense.elf      the same with the dense filter of the first version
 #                          (control/ekf_dense.hpp), for mbgen profile's comparison
+#   reconfigure.elf, reconfigure_robustness.elf  only with -DMBGEN_RECONFIGURE_INPUT_DIR=<dir
+#                          holding reconfigure_input.h>: an event to another shape, counted, and
+#                          bad descriptors refused (reconfigure.cpp)
 #   replay.elf             only with -DMBGEN_REPLAY_INPUT_DIR=<dir holding replay_input.h>: a
 #                          recorded measurement sequence through mbgen_fw_control_step
 # The test images print over semihosting; run them with
@@ -50,6 +53,7 @@ mbgen_m4_image(${MBGEN_PREFIX}_firmware ${MBGEN_PREFIX}_firmware mbgen_firmware
 
 set(MBGEN_SEMIHOSTING ${MBGEN_BOARD_DIR}/sh_format.c ${MBGEN_BOARD_DIR}/semihosting.c)
 mbgen_m4_image(mbgen_profile profile mbgen_firmware ${MBGEN_BOARD_DIR}/profile.c
+               ${MBGEN_BOARD_DIR}/measure.c
                ${MBGEN_BOARD_DIR}/cycle_counter.c ${MBGEN_SEMIHOSTING})
 target_compile_definitions(mbgen_profile PRIVATE MBGEN_PREFIX=${MBGEN_PREFIX}
                            MBGEN_MODEL_HEADER="${MBGEN_MODEL_HEADER_NAME}")
@@ -69,7 +73,8 @@ target_compile_definitions(mbgen_firmware_dense PRIVATE
 set_target_properties(mbgen_firmware_dense PROPERTIES CXX_STANDARD 11 CXX_STANDARD_REQUIRED ON
                       CXX_EXTENSIONS OFF)
 mbgen_m4_image(mbgen_profile_dense profile_dense "mbgen_firmware_dense;mbgen_firmware"
-               ${MBGEN_BOARD_DIR}/profile.c ${MBGEN_BOARD_DIR}/cycle_counter.c
+               ${MBGEN_BOARD_DIR}/profile.c ${MBGEN_BOARD_DIR}/measure.c
+               ${MBGEN_BOARD_DIR}/cycle_counter.c
                ${MBGEN_SEMIHOSTING})
 target_compile_definitions(mbgen_profile_dense PRIVATE MBGEN_PREFIX=${MBGEN_PREFIX}
                            MBGEN_MODEL_HEADER="${MBGEN_MODEL_HEADER_NAME}")
@@ -78,4 +83,19 @@ if(MBGEN_REPLAY_INPUT_DIR)
   mbgen_m4_image(mbgen_replay replay mbgen_firmware ${MBGEN_BOARD_DIR}/replay.c
                  ${MBGEN_SEMIHOSTING})
   target_include_directories(mbgen_replay PRIVATE ${MBGEN_REPLAY_INPUT_DIR})
+endif()
+
+if(MBGEN_RECONFIGURE_INPUT_DIR)
+  # A reconfiguration to the shape of reconfigure_input.h (reconfigure.cpp): the event's stages
+  # counted, and the bad descriptors refused. The control code at -O3, as mbgen_firmware's.
+  foreach(image reconfigure reconfigure_robustness)
+    mbgen_m4_image(mbgen_${image} ${image} mbgen_firmware ${MBGEN_BOARD_DIR}/reconfigure.cpp
+                   ${MBGEN_BOARD_DIR}/measure.c ${MBGEN_BOARD_DIR}/cycle_counter.c
+                   ${MBGEN_SEMIHOSTING})
+    target_include_directories(mbgen_${image} PRIVATE ${MBGEN_RECONFIGURE_INPUT_DIR})
+    target_compile_options(mbgen_${image} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-O3>)
+    set_target_properties(mbgen_${image} PROPERTIES CXX_STANDARD 11 CXX_STANDARD_REQUIRED ON
+                          CXX_EXTENSIONS OFF)
+  endforeach()
+  target_compile_definitions(mbgen_reconfigure_robustness PRIVATE MBGEN_RECONF_ROBUSTNESS)
 endif()

@@ -1,7 +1,7 @@
 /* Instruction counts of the model's functions and the firmware's pieces on the emulated
    Cortex-M4 (QEMU -icount; see cycle_counter.h). The counter is calibrated here, by timing a
    loop of a known instruction count, rather than assumed: ticks per instruction = 2^N ns x the
-   SysTick clock. Output lines: "calibration ...", then "<name> <instructions>" per function
+   SysTick clock (measure.h). Output lines: "calibration ...", then "<name> <instructions>" per function
    (the numeric fallback's, mbgen_numeric.h, as numeric_<name> at the same state), then
    "stack control_step <bytes>" (the stack one control step used, measured by painting),
    then "done". MBGEN_MODEL_HEADER and MBGEN_PREFIX come from the board's CMakeLists.
@@ -11,8 +11,8 @@
    and is what each other one's bracket costs. */
 #include <stdint.h>
 
-#include "cycle_counter.h"
 #include "mbgen_firmware.h"
+#include "measure.h"
 #include "mbgen_numeric.h"
 #include "semihosting.h"
 #include MBGEN_MODEL_HEADER
@@ -22,76 +22,15 @@
 #define MODEL_FN(name) MBGEN_CAT(MBGEN_PREFIX, name)
 
 enum { kDof = MBGEN_FW_DOF, kWarmSteps = 20 };
-enum { kCalibrationIterations = 100000, kCheckIterations = 50000 };
 
 static mbgen_scalar q_[kDof], qd_[kDof], qdd_[kDof], tau_[kDof], y_[kDof];
 static mbgen_scalar M_[kDof * kDof], C_[kDof * kDof], b_[kDof];
 static mbgen_scalar dq_[kDof * kDof], dqd_[kDof * kDof];
 
-static uint64_t overhead_ = 0;                 /* ticks of an empty measurement */
-static uint64_t calibration_ticks_ = 1;        /* ticks of the calibration loop ... */
-static const uint64_t kCalibrationInsns = 2u * kCalibrationIterations;   /* ... and its count */
-
-static long instructions(uint64_t ticks) {
-  uint64_t net = ticks > overhead_ ? ticks - overhead_ : 0;
-  return (long)((net * kCalibrationInsns + calibration_ticks_ / 2) / calibration_ticks_);
-}
-
-static void report(const char* name, uint64_t ticks) {
-  sh_write(name);
-  sh_write(" ");
-  sh_write_dec(instructions(ticks));
-  sh_newline();
-}
-
-/* Not inlined, and distinct (the empty asm keeps them from being merged): their entry
-   addresses mark the trace. */
-__attribute__((noinline)) void mbgen_mix_begin(void) { __asm__ volatile("" ::: "memory"); }
-__attribute__((noinline)) void mbgen_mix_end(void) { __asm__ volatile("nop" ::: "memory"); }
-
-#define MEASURE(name, call)                          \
-  do {                                               \
-    uint64_t start_, end_;                           \
-    mbgen_mix_begin();                               \
-    start_ = cycle_counter_now();                    \
-    call;                                            \
-    end_ = cycle_counter_now();                      \
-    mbgen_mix_end();                                 \
-    report(name, end_ - start_);                     \
-  } while (0)
-
-static void calibrate(void) {
-  uint64_t start, ticks;
-  int repeat;
-  overhead_ = ~(uint64_t)0;
-  for (repeat = 0; repeat < 3; ++repeat) {   /* the smallest: no SysTick wrap inside */
-    start = cycle_counter_now();
-    ticks = cycle_counter_now() - start;
-    if (ticks < overhead_) overhead_ = ticks;
-  }
-  start = cycle_counter_now();
-  cycle_counter_loop2(kCalibrationIterations);
-  ticks = cycle_counter_now() - start;
-  calibration_ticks_ = ticks > overhead_ ? ticks - overhead_ : 1;
-  sh_write("calibration ticks_per_1000_instructions ");
-  sh_write_dec((long)(calibration_ticks_ * 1000u / kCalibrationInsns));
-  sh_newline();
-  /* A second loop of another shape and length, counted with that calibration. */
-  start = cycle_counter_now();
-  cycle_counter_loop4(kCheckIterations);
-  ticks = cycle_counter_now() - start;
-  sh_write("calibration check_known ");
-  sh_write_dec(4L * kCheckIterations);
-  sh_write(" check_measured ");
-  sh_write_dec(instructions(ticks));
-  sh_newline();
-}
-
 int main(void) {
   long k;
   int i;
-  cycle_counter_start();
-  calibrate();
+  measure_calibrate();
   if (mbgen_fw_init() != 0) {
     sh_write("error mbgen_fw_init failed");
     sh_newline();

@@ -489,6 +489,10 @@ CortexM4Build build_cortex_m4(const std::string& firmware_dir, const std::string
     configure.push_back("-DMBGEN_REPLAY_INPUT_DIR=" +
                         fs::absolute(options.replay_input_dir).string());
   }
+  if (!options.reconfigure_input_dir.empty()) {
+    configure.push_back("-DMBGEN_RECONFIGURE_INPUT_DIR=" +
+                        fs::absolute(options.reconfigure_input_dir).string());
+  }
   run_checked(configure, {}, options.timeout_seconds, "configuring the Cortex-M4 build");
   run_checked({"cmake", "--build", build.build_dir, "-j2"}, {}, options.timeout_seconds,
               "building for the Cortex-M4");
@@ -499,8 +503,13 @@ CortexM4Build build_cortex_m4(const std::string& firmware_dir, const std::string
   build.numeric_check_elf = (images / "numeric_check.elf").string();
   build.profile_dense_elf = (images / "profile_dense.elf").string();
   if (!options.replay_input_dir.empty()) build.replay_elf = (images / "replay.elf").string();
+  if (!options.reconfigure_input_dir.empty()) {
+    build.reconfigure_elf = (images / "reconfigure.elf").string();
+    build.reconfigure_robustness_elf = (images / "reconfigure_robustness.elf").string();
+  }
   for (const std::string& elf : {build.firmware_elf, build.profile_elf, build.numeric_check_elf,
-                                 build.profile_dense_elf, build.replay_elf}) {
+                                 build.profile_dense_elf, build.replay_elf,
+                                 build.reconfigure_elf, build.reconfigure_robustness_elf}) {
     if (!elf.empty() && !fs::exists(elf)) throw std::runtime_error("the build made no " + elf);
   }
 

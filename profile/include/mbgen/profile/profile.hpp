@@ -18,6 +18,7 @@
 #include "mbgen/profile/op_counting.hpp"
 #include "mbgen/topology/resolved_model.hpp"
 #include "mbgen/simulation/simulation.hpp"
+#include "mbgen/targets/cortex_m4.hpp"
 
 #include <cstdint>
 #include <map>
@@ -69,6 +70,9 @@ struct ProfileOptions {
   double noise_variance = 0.0;       // the sensors' (rad^2): the EKF's R, sensor preset
   sim::EkfPreset ekf_preset = sim::EkfPreset::Sensor;
   std::uint64_t seed = 1;            // the profiled state
+  // --reconfigure-to: the topology file of the profiled organism and of the shape it changes
+  // to (both empty: no reconfiguration is profiled; it needs QEMU, docs/profile.md).
+  std::string topology_file, reconfigure_to;
   std::string compile_cache_dir;     // CompiledModel's cache (empty: its default)
   std::string work_dir;              // the QEMU build's folder (empty: a temporary one)
 };
@@ -116,6 +120,35 @@ struct GoalVerdict {
   std::string text;                // the verdict line
 };
 
+/// One measured call of the reconfiguration image (QEMU: -icount's instructions, the trace's
+/// instructions weighted by the Cortex-M4 manual's cycle counts).
+struct MeasuredCall {
+  std::string name;
+  long instructions = 0;
+  double cycles = 0, cycles_low = 0, cycles_high = 0;
+};
+
+/// A reconfiguration on the Cortex-M4F (profile --reconfigure-to, docs/profile.md): the cycles
+/// from the event (a descriptor of the new shape arrives) to the first control step with the
+/// new model, by stage, the control step on each model, and the bad descriptors refused.
+struct ReconfigurationProfile {
+  std::string from, to;                 // file names
+  int dof_before = 0, dof_after = 0;
+  std::string model = "numeric";        // the new shape's model
+  // decode, resolve, match_joints, build_model, gain_design, reconfigure, first_step
+  std::vector<MeasuredCall> stages;
+  MeasuredCall event;                   // the whole event in one bracket, on a copy
+  double clock_mhz = 0, event_ms = 0, budget_ms = 10;
+  bool fits = false;
+  // The control step: the organism's generated model, its numeric fallback, and the new
+  // shape's numeric model (the second step after the event).
+  MeasuredCall step_generated, step_numeric, step_new_numeric;
+  // The robustness image: every bad descriptor's case, and how many were refused with an error
+  // code and left the controller's torque exactly unchanged.
+  std::vector<targets::RobustnessCase> cases;
+  int refused = 0, torque_unchanged = 0;
+};
+
 struct Profile {
   std::string topology;            // file name or model name
   std::string model_name;
@@ -134,6 +167,7 @@ struct Profile {
   std::vector<double> required_torque, effort;
   bool feasible = true;
   std::string feasibility_warning;
+  std::optional<ReconfigurationProfile> reconfiguration;   // with --reconfigure-to
 };
 
 /// Thrown when --emulator was asked for and the toolchain or QEMU cannot be used.

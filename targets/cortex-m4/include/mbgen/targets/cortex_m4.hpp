@@ -81,6 +81,9 @@ SectionSizes section_sizes(const ArmToolchain& toolchain, const std::string& elf
 struct CortexM4Options {
   /// A directory holding replay_input.h (write_replay_input): builds replay.elf too.
   std::string replay_input_dir;
+  /// A directory holding reconfigure_input.h (write_reconfigure_input): builds
+  /// reconfigure.elf and reconfigure_robustness.elf too.
+  std::string reconfigure_input_dir;
   /// Seconds allowed for configure and for build each.
   int timeout_seconds = 900;
 };
@@ -89,6 +92,7 @@ struct CortexM4Build {
   ArmToolchain toolchain;
   std::string firmware_dir, build_dir, prefix;
   std::string firmware_elf, profile_elf, replay_elf;   // replay_elf empty without replay input
+  std::string reconfigure_elf, reconfigure_robustness_elf;   // empty without their input
   std::string numeric_check_elf;                       // the numeric fallback at a fixed state
   std::string profile_dense_elf;   // profile.elf with the dense filter (control/ekf_dense.hpp)
   SectionSizes sizes;                                  // of firmware_elf
@@ -143,6 +147,34 @@ CortexM4Profile profile_image_on_qemu(const ArmToolchain& toolchain, const std::
 std::map<std::string, std::vector<double>> numeric_check_on_qemu(const ArmToolchain& toolchain,
                                                                  const std::string& elf,
                                                                  int timeout_seconds = 120);
+
+/// What reconfigure.elf needs (targets/cortex-m4/board/reconfigure.cpp): the organism's shape
+/// and the new one as topology descriptors (docs/descriptor.md), the folder's generated model,
+/// the capacities, and the numbers of the gain design.
+struct ReconfigureInput {
+  std::string model_wrapper, model_class;   // model/<prefix>_model.hpp, mbgen_generated::<class>
+  int max_dof = 0, max_modules = 0;         // the image's capacities
+  std::vector<std::uint8_t> old_descriptor, new_descriptor;
+  std::vector<std::uint8_t> too_many_modules;   // more modules than max_modules
+  std::vector<std::uint8_t> too_many_joints;    // modules within max_modules, joints beyond max_dof
+                                                // (empty when no such organism exists)
+  int strategy = 0;                             // control::StrategyKind
+  double sample_time = 0, bandwidth = 0, damping = 0;
+  double ekf_bandwidth = 0, sensor_variance = 0;   // the sensor preset's w and r
+  std::vector<double> old_operating_point, new_operating_point;   // the gains' q_s
+};
+/// Writes `dir`/reconfigure_input.h (all or nothing).
+void write_reconfigure_input(const std::string& dir, const ReconfigureInput& input);
+
+/// What reconfigure_robustness.elf printed: one case per bad descriptor (kind, index, the error
+/// code the event returned, whether the controller's torque was exactly unchanged).
+struct RobustnessCase {
+  std::string kind;
+  int index = 0, error = 0;
+  bool torque_unchanged = false;
+};
+std::vector<RobustnessCase> robustness_on_qemu(const ArmToolchain& toolchain,
+                                               const std::string& elf, int timeout_seconds = 300);
 
 /// Writes `dir`/replay_input.h: MBGEN_REPLAY_STEPS and mbgen_replay_y[steps][MBGEN_FW_DOF], the
 /// measured hinge angles per sample, printed with 17 significant digits (the compiler rounds them
