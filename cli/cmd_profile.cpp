@@ -4,6 +4,7 @@
 #include "cli_common.hpp"
 
 #include "mbgen/profile/profile.hpp"
+#include "mbgen/topology/descriptor_io.hpp"
 
 #include <fmt/format.h>
 
@@ -57,7 +58,10 @@ int run_profile_command(const ProfileCommandOptions& o) {
   p.ekf_preset = *sim::parse_ekf_preset(o.ekf_preset);
   p.seed = o.seed;
   if (!o.reconfigure_to.empty()) {
-    load_model(o.reconfigure_to);   // a missing or invalid file names itself (exit 2)
+    // A missing or invalid file, or one without a descriptor, names itself (exit 2).
+    load_model(o.reconfigure_to);
+    encode_descriptor_file(o.path);
+    encode_descriptor_file(o.reconfigure_to);
     p.topology_file = o.path;
     p.reconfigure_to = o.reconfigure_to;
   }

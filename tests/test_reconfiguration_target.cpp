@@ -20,6 +20,8 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace {
 
@@ -153,6 +155,34 @@ TEST(ReconfigurationTarget, BadDescriptorsAreRefusedWhileTheControllerKeepsItsTo
   EXPECT_TRUE(code["resealed"][7] == 6 || code["resealed"][7] == 8) << code["resealed"][7];
   EXPECT_EQ(code["too_many_modules"][0], 7);   // kTooManyModules
   EXPECT_EQ(code["too_many_joints"][0], 24);   // kTooManyJoints
+}
+
+// Refusals come before any work: no emulator wanted, a broken file, a file without modules
+// (a resolved model has no descriptor). Exit 2, the option or file named, stdout empty.
+TEST(ReconfigurationTarget, RefusesWhatItCannotProfileNamingTheOptionOrFile) {
+  mbgen::testing::TempDir dir("reconfigure");
+  const mbgen::testing::RunResult resolved =
+      mbgen::testing::run_program({MBGEN_EXE, "describe", kTo, "--json"});
+  ASSERT_EQ(resolved.code, 0) << mbgen::testing::describe(resolved);
+  const fs::path model = dir.path() / "three_legs_resolved.json";
+  mbgen::testing::write_text(model, resolved.out);
+  const std::string bad =
+      std::string(MBGEN_TEST_DATA) + "/topologies/bad/two_bad_modules.json";
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--reconfigure-to", kTo, "--no-emulator"}, "--no-emulator"},
+      {{"--reconfigure-to", kTo, "--ekf-preset", "original"}, "sensor preset"},
+      {{"--reconfigure-to", bad}, "two_bad_modules.json"},
+      {{"--reconfigure-to", model.string()}, "three_legs_resolved.json"},
+      {{"--reconfigure-to", (dir.path() / "missing.json").string()}, "missing.json"}};
+  for (const auto& [options, named] : cases) {
+    std::vector<std::string> command = {MBGEN_EXE, "profile", kFrom, "--repeat", "1",
+                                        "--batch-ms", "1"};
+    command.insert(command.end(), options.begin(), options.end());
+    const mbgen::testing::RunResult r = mbgen::testing::run_program(command);
+    EXPECT_EQ(r.code, 2) << named << "\n" << mbgen::testing::describe(r);
+    EXPECT_NE(r.err.find(named), std::string::npos) << mbgen::testing::describe(r);
+    EXPECT_TRUE(r.out.empty()) << named;
+  }
 }
 
 }  // namespace

@@ -777,6 +777,8 @@ void add_goals(Profile& p, const ProfileOptions& options) {
 Profile run_profile(const ResolvedModel& model, const std::string& topology_label,
                     const ProfileOptions& options) {
   if (options.repeat < 1) throw std::invalid_argument("--repeat must be at least 1");
+  const bool reconfiguration = !options.reconfigure_to.empty();
+  if (reconfiguration) check_reconfiguration_options(options);
   Profile p = profile_header(model, topology_label, options);
   const NumericModel numeric(model);
   p.dof = numeric.nv();
@@ -790,8 +792,6 @@ Profile run_profile(const ResolvedModel& model, const std::string& topology_labe
   const CodeCounts counts = count_code(model, options, setup, ekf_setup);
   const auto host = host_times(model, numeric, options, setup, ekf_setup);
 
-  const bool reconfiguration = !options.reconfigure_to.empty();
-  if (reconfiguration) check_reconfiguration_options(options);
   QemuCounts qemu;
   if (options.emulator == EmulatorUse::Off) {
     qemu.note = "Cortex-M4F cycles from the cost table (--no-emulator)";
