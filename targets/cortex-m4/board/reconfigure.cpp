@@ -14,9 +14,10 @@
 //   error code while the old controller keeps stepping with exactly the torque it would have
 //   had without the event. One line per case, "case <kind> <index> error <code> same <0|1>".
 //
-// reconfigure_input.h (written by mbgen, targets/cortex-m4.hpp's write_reconfigure_input) holds
-// the descriptors, the generated model's type, the capacities and the design's numbers. The
-// controller is Control<ModelRef<float>>, so one object runs either model. C++11, no heap.
+// reconfigure_input.h (written by `mbgen profile --reconfigure-to`: write_reconfigure_input of
+// mbgen's cortex_m4.hpp) holds the descriptors, the generated model's type, the capacities and
+// the design's numbers. The controller is Control<ModelRef<float>>, so one object runs either
+// model. C++11, no heap, no exceptions.
 #include <stdint.h>
 #include <string.h>
 
