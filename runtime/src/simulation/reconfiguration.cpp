@@ -2,13 +2,15 @@
 // plant's state at the change and the rebuilt trajectory (reconfiguration.hpp).
 #include "mbgen/simulation/reconfiguration.hpp"
 
+#include "mbgen/control/reshape.hpp"
+#include "mbgen/dynamics/model.hpp"
 #include "mbgen/simulation/scenario.hpp"
 
 #include <fmt/format.h>
 
 #include <cmath>
 #include <limits>
-#include <map>
+#include <memory>
 
 namespace mbgen::sim {
 
@@ -60,13 +62,12 @@ std::string reconfiguration_problem(const ResolvedModel& from, const ResolvedMod
 }
 
 std::vector<int> previous_joint_indices(const ResolvedModel& from, const ResolvedModel& to) {
-  std::map<std::string, int> index;
-  for (const ResolvedJoint& j : from.joints) index[j.name] = j.index;
-  std::vector<int> previous;
-  for (const ResolvedJoint& j : to.joints) {
-    const auto it = index.find(j.name);
-    previous.push_back(it == index.end() ? -1 : it->second);
-  }
+  std::vector<const char*> before, after;
+  for (const ResolvedJoint& j : from.joints) before.push_back(j.name.c_str());
+  for (const ResolvedJoint& j : to.joints) after.push_back(j.name.c_str());
+  std::vector<int> previous(after.size());
+  control::previous_joint_indices(before.data(), static_cast<int>(before.size()), after.data(),
+                                  static_cast<int>(after.size()), previous.data());
   return previous;
 }
 
@@ -94,51 +95,21 @@ int known_topology(const std::vector<const ResolvedModel*>& known, const Resolve
 void carry_plant_state(const std::vector<int>& previous_index, Eigen::VectorXd& q,
                        Eigen::VectorXd& qd) {
   const auto n = static_cast<Eigen::Index>(previous_index.size());
-  Eigen::VectorXd q_new = Eigen::VectorXd::Zero(n), qd_new = Eigen::VectorXd::Zero(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const int p = previous_index[static_cast<std::size_t>(i)];
-    if (p < 0) continue;
-    q_new(i) = q(p);
-    qd_new(i) = qd(p);
-  }
+  Eigen::VectorXd q_new(n), qd_new(n);
+  control::carry_plant_state(previous_index.data(), static_cast<int>(n), q.data(), qd.data(),
+                             q_new.data(), qd_new.data());
   q = q_new;
   qd = qd_new;
 }
 
 namespace {
 
-// Row i of a table set to (step, amplitude, omega, phase).
-void set_row(TrajectoryTable& t, int i, double step, double amplitude, double omega,
-             double phase) {
-  const auto k = static_cast<std::size_t>(i);
-  t.step[k] = step;
-  t.amplitude[k] = amplitude;
-  t.omega[k] = omega;
-  t.phase[k] = phase;
-}
-
-// The pattern's rows for the joints that arrived (arrived[i]); the others are set already.
-void new_rows(const Pattern& p, const ResolvedModel& to, const std::vector<bool>& arrived,
-              TrajectoryTable& t) {
-  const double pi = 3.14159265358979323846;
-  if (p.kind == "sine") {
-    // Parents come before children in q: a new joint follows its parent one phase later.
-    for (const ResolvedJoint& j : to.joints) {
-      if (!arrived[static_cast<std::size_t>(j.index)]) continue;
-      const double phase =
-          j.parent < 0 ? 0.0 : t.phase[static_cast<std::size_t>(j.parent)] - p.phase;
-      set_row(t, j.index, 0.0, p.amplitude, p.omega, phase);
-    }
-  } else if (p.kind == "gait") {
-    for (const Leg& leg : find_legs(to)) {
-      if (!arrived[static_cast<std::size_t>(leg.hip)] ||
-          !arrived[static_cast<std::size_t>(leg.knee)])
-        continue;
-      set_row(t, leg.hip, 0.0, leg.hip_sign * p.amplitude, p.omega, leg.group * pi);
-      set_row(t, leg.knee, -leg.knee_sign * p.knee_offset, leg.knee_sign * p.amplitude, p.omega,
-              leg.group * pi + p.phase);
-    }
-  }   // a step holds new joints at 0
+control::PatternShape pattern_shape(const Pattern& p) {
+  control::PatternShape shape{control::kStepPattern, p.amplitude, p.omega, p.phase,
+                              p.knee_offset};
+  if (p.kind == "sine") shape.kind = control::kSinePattern;
+  if (p.kind == "gait") shape.kind = control::kGaitPattern;
+  return shape;
 }
 
 }  // namespace
@@ -150,27 +121,33 @@ std::shared_ptr<Trajectory> reshape_trajectory(const Trajectory& previous, const
   if (!before)
     throw ScenarioError("the " + previous.name() + " trajectory cannot be rebuilt for another "
                         "shape (step, sine and gait can)");
-  Pattern p = *before;
-  const auto n = previous_index.size();
-  TrajectoryTable& t = p.rows;
-  const TrajectoryTable old = before->rows;
-  for (std::vector<double>* column : {&t.step, &t.amplitude, &t.omega, &t.phase})
-    column->assign(n, 0.0);
-  p.ramp_start.assign(n, -std::numeric_limits<double>::infinity());
-  std::vector<bool> arrived(n, false);
-  for (std::size_t i = 0; i < n; ++i) {
-    const int k = previous_index[i];
-    if (k < 0) {
-      arrived[i] = true;
-      p.ramp_start[i] = t_event;
-      continue;
-    }
-    const auto j = static_cast<std::size_t>(k);
-    set_row(t, static_cast<int>(i), old.step[j], old.amplitude[j], old.omega[j], old.phase[j]);
-    p.ramp_start[i] = before->ramp_start[j];
+  // The rows through the freestanding rule (control/reshape.hpp), the firmware's too.
+  using Rows = control::TrajectoryRows<kMaxDof>;
+  auto rows_before = std::make_unique<Rows>(), rows_after = std::make_unique<Rows>();
+  const TrajectoryTable& old = before->rows;
+  rows_before->n = static_cast<int>(old.step.size());
+  for (int i = 0; i < rows_before->n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    rows_before->step[i] = old.step[k];
+    rows_before->amplitude[i] = old.amplitude[k];
+    rows_before->omega[i] = old.omega[k];
+    rows_before->phase[i] = old.phase[k];
+    rows_before->ramp_start[i] = before->ramp_start[k];
   }
-  p.ramp_duration = kRampInDuration;
-  new_rows(p, to, arrived, t);
+  const std::vector<tree::JointSpec> joints = tree_joint_specs(to);
+  const double gravity[3] = {to.gravity.x(), to.gravity.y(), to.gravity.z()};
+  if (!control::reshape_trajectory_rows(pattern_shape(*before), *rows_before, joints.data(),
+                                        to.nv(), gravity, previous_index.data(), t_event,
+                                        *rows_after))
+    throw ScenarioError("the trajectory cannot be rebuilt for " + to.name);
+  Pattern p = *before;
+  const auto n = static_cast<std::size_t>(rows_after->n);
+  p.rows.step.assign(rows_after->step, rows_after->step + n);
+  p.rows.amplitude.assign(rows_after->amplitude, rows_after->amplitude + n);
+  p.rows.omega.assign(rows_after->omega, rows_after->omega + n);
+  p.rows.phase.assign(rows_after->phase, rows_after->phase + n);
+  p.ramp_start.assign(rows_after->ramp_start, rows_after->ramp_start + n);
+  p.ramp_duration = control::kRampInDuration;
   return pattern_trajectory(std::move(p));
 }
 

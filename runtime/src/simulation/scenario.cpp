@@ -1,6 +1,7 @@
 // The checks that make a scenario runnable.
 #include "mbgen/simulation/scenario.hpp"
 
+#include "mbgen/control/shape_design.hpp"
 #include "mbgen/simulation/trajectory.hpp"
 
 #include <fmt/format.h>
@@ -10,8 +11,9 @@
 namespace mbgen::sim {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDefaultLimit = kPi / 4;   // +-45 deg where the model gives no software limit
+// +-45 deg where the model gives no software limit: the firmware's rule after a
+// reconfiguration too (control/shape_design.hpp).
+const double kDefaultLimit = control::kDefaultJointLimit;
 }  // namespace
 
 const char* to_string(EkfPreset preset) {

@@ -2,6 +2,7 @@
 #include "mbgen/simulation/trajectory.hpp"
 
 #include "mbgen/control/trajectory_table.hpp"
+#include "mbgen/dynamics/model.hpp"   // tree_joint_specs
 
 #include <cmath>
 #include <limits>
@@ -223,35 +224,13 @@ std::shared_ptr<Trajectory> sine_trajectory(int n, double amplitude, double freq
 }
 
 std::vector<Leg> find_legs(const ResolvedModel& model) {
-  const Eigen::Vector3d down = model.gravity.norm() > 0.0 ? Eigen::Vector3d(model.gravity.normalized())
-                                                          : Eigen::Vector3d(0.0, 0.0, -1.0);
-  auto vertical = [&](const ResolvedJoint& j) { return std::abs(j.axis.dot(down)) > 0.9; };
-  auto horizontal = [&](const ResolvedJoint& j) { return std::abs(j.axis.dot(down)) < 0.1; };
-  std::vector<Leg> legs;
-  for (const ResolvedJoint& knee : model.joints) {
-    if (knee.type != JointType::Revolute || knee.parent < 0 || !horizontal(knee)) continue;
-    const ResolvedJoint& hip = model.joints[static_cast<std::size_t>(knee.parent)];
-    if (hip.type != JointType::Revolute || !vertical(hip)) continue;
-    Leg leg;
-    leg.hip = hip.index;
-    leg.knee = knee.index;
-    // A positive hip velocity moves the knee's body forward (+x); a positive knee velocity lifts
-    // its body (against gravity).
-    const double forward = hip.axis.cross(knee.body.com - hip.point).x();
-    const double lift = knee.axis.cross(knee.body.com - knee.point).dot(-down);
-    leg.hip_sign = forward < 0.0 ? -1.0 : 1.0;
-    leg.knee_sign = lift < 0.0 ? -1.0 : 1.0;
-    legs.push_back(leg);
-  }
-  if (legs.empty()) return legs;
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (const Leg& leg : legs) centre += model.joints[static_cast<std::size_t>(leg.hip)].point;
-  centre /= static_cast<double>(legs.size());
-  for (Leg& leg : legs) {
-    const Eigen::Vector3d p = model.joints[static_cast<std::size_t>(leg.hip)].point - centre;
-    const bool front = p.x() > 0.0, left = p.y() > 0.0;
-    leg.group = front == left ? 0 : 1;   // front-left with rear-right, front-right with rear-left
-  }
+  // The freestanding rule (control/reshape.hpp), which the firmware runs on a new shape.
+  const std::vector<tree::JointSpec> joints = tree_joint_specs(model);
+  const double gravity[3] = {model.gravity.x(), model.gravity.y(), model.gravity.z()};
+  std::vector<Leg> legs(joints.size());
+  const int count = control::find_legs(joints.data(), static_cast<int>(joints.size()), gravity,
+                                       legs.data());
+  legs.resize(static_cast<std::size_t>(count));
   return legs;
 }
 

@@ -5,6 +5,7 @@
 // rebuilt trajectory. The loop itself is simulation.hpp's.
 #pragma once
 
+#include "mbgen/control/reshape.hpp"
 #include "mbgen/simulation/scenario.hpp"   // ReconfigurationEvent
 #include "mbgen/simulation/trajectory.hpp"
 #include "mbgen/topology/resolved_model.hpp"
@@ -17,10 +18,9 @@
 
 namespace mbgen::sim {
 
-/// How long a joint that arrives takes to ease into its pattern (control::ramp_in), s: long
-/// enough that the reaction of its acceleration on the persisting joints stays a fraction of
-/// their effort, short against the patterns' periods (docs/reconfiguration.md).
-constexpr double kRampInDuration = 0.3;
+/// How long a joint that arrives takes to ease into its pattern (control::ramp_in), s
+/// (control/reshape.hpp: the one rule for the simulator and the firmware).
+const double kRampInDuration = control::kRampInDuration;
 
 /// Why `to` cannot follow `from` as a reconfiguration, or empty: both must be topologies (not
 /// resolved-model files) with the same base module and gravity, and a module in both must be
@@ -29,7 +29,8 @@ constexpr double kRampInDuration = 0.3;
 std::string reconfiguration_problem(const ResolvedModel& from, const ResolvedModel& to);
 
 /// Per joint of `to`: the index of the joint of the same module in `from`, or -1 (a joint
-/// whose module docked). Joints are matched by name (the module id).
+/// whose module docked). Joints are matched by name (the module id); control/reshape.hpp's
+/// rule, the firmware's too.
 std::vector<int> previous_joint_indices(const ResolvedModel& from, const ResolvedModel& to);
 
 /// Whether two resolved models are one topology: the lookup of the model registry
@@ -41,7 +42,8 @@ int known_topology(const std::vector<const ResolvedModel*>& known, const Resolve
 
 /// The plant's state at the instant of change: a persisting joint keeps q and qd, a docking
 /// module's joint arrives at rest at q = 0 relative to its dock, an undocked subtree's joints
-/// are dropped. q, qd are the old joints' on entry and the new joints' on return.
+/// are dropped. q, qd are the old joints' on entry and the new joints' on return
+/// (control::carry_plant_state, the firmware's host build's too).
 void carry_plant_state(const std::vector<int>& previous_index, Eigen::VectorXd& q,
                        Eigen::VectorXd& qd);
 
@@ -49,8 +51,9 @@ void carry_plant_state(const std::vector<int>& previous_index, Eigen::VectorXd& 
 /// keep their rows, so their desired motion goes on unchanged; a joint that arrived at
 /// t_event ramps into its pattern's row over kRampInDuration: the sine's row of its parent
 /// joint one phase further along the chain, the gait's row of a new leg (find_legs on the new
-/// shape, group relative to the new hips' centre), else held at 0. Throws ScenarioError for a
-/// trajectory without a pattern.
+/// shape, group relative to the new hips' centre), else held at 0 (control::
+/// reshape_trajectory_rows, the firmware's rule too). Throws ScenarioError for a trajectory
+/// without a pattern.
 std::shared_ptr<Trajectory> reshape_trajectory(const Trajectory& previous, const ResolvedModel& to,
                                                const std::vector<int>& previous_index,
                                                double t_event);

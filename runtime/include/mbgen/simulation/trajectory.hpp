@@ -2,11 +2,11 @@
 // the table form (TrajectoryTable) in which the firmware evaluates them without the STL.
 #pragma once
 
+#include "mbgen/control/reshape.hpp"
 #include "mbgen/simulation/scenario.hpp"
 #include "mbgen/topology/resolved_model.hpp"
 
 #include <Eigen/Core>
-#include <Eigen/Geometry>   // cross products (find_legs)
 
 #include <memory>
 #include <optional>
@@ -98,10 +98,8 @@ std::shared_ptr<Trajectory> gait_trajectory(const ResolvedModel& model, double a
                                             double frequency, double phase,
                                             double knee_offset = 0.0);
 
-/// The legs that gait_trajectory found: (hip, knee) joint indices and diagonal group 0 or 1.
-struct Leg {
-  int hip = -1, knee = -1, group = 0;
-  double hip_sign = 1.0, knee_sign = 1.0;
-};
+/// The legs that gait_trajectory found: (hip, knee) joint indices, diagonal group 0 or 1 and
+/// the signs, by control::find_legs (control/reshape.hpp, the firmware's rule too).
+using Leg = control::Leg;
 std::vector<Leg> find_legs(const ResolvedModel& model);
 }  // namespace mbgen::sim
