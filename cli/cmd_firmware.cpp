@@ -51,10 +51,14 @@ std::string canonical_command(const FirmwareSettings& s) {
 // The canonical hash of a topology file (docs/descriptor.md); 0 for a file without a
 // descriptor (a resolved-model file, a type that is not built in) unless `required`, when the
 // encoder's error (naming the file) is thrown.
-std::uint64_t hash_of(const std::string& path, const ResolvedModel& model, bool required) {
+std::uint64_t hash_of(const std::string& path, const ResolvedModel& model, bool required,
+                      std::vector<std::uint8_t>* descriptor = nullptr) {
   if (model.modules.empty() && !required) return 0;
   try {
-    return topology_hash(encode_descriptor_file(path));
+    std::vector<std::uint8_t> bytes = encode_descriptor_file(path);
+    const std::uint64_t hash = topology_hash(bytes);
+    if (descriptor) *descriptor = std::move(bytes);
+    return hash;
   } catch (const InputError&) {
     if (required) throw;
     return 0;
@@ -65,7 +69,7 @@ std::uint64_t hash_of(const std::string& path, const ResolvedModel& model, bool 
 // switches back to it).
 void add_registry(const FirmwareSettings& settings, const ResolvedModel& model,
                   firmware::FirmwareOptions& options) {
-  options.hash = hash_of(settings.path, model, !settings.also.empty());
+  options.hash = hash_of(settings.path, model, !settings.also.empty(), &options.descriptor);
   for (const std::string& file : settings.also) {
     firmware::RegisteredTopology t;
     t.model = load_model(file);

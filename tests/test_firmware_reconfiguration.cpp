@@ -6,6 +6,12 @@
 // registry's capacity reproduces `mbgen simulate` of FILE as the single-topology folder does;
 // capacities below a registered topology stop the build with a message; bad --also input is
 // refused and writes nothing.
+//
+// The switch itself (docs/reconfiguration.md, "The firmware"): the host build with
+// --reconfigure T:FILE.bin against `mbgen simulate --reconfigure T:FILE.json` on the three
+// scenarios of examples/reconfiguration/ (double to 1e-9, float to float precision), which
+// path the firmware runs after each event, and bad descriptors fed to mbgen_fw_reconfigure:
+// refused, reported through the HAL, the torque unchanged.
 #include "mbgen/topology/descriptor.hpp"
 #include "mbgen/topology/descriptor_io.hpp"
 #include "mbgen/topology/model_io.hpp"
@@ -17,9 +23,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -267,6 +276,396 @@ TEST(FirmwareRegistryInput, BadAlsoFilesExitTwoAndWriteNothing) {
     EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out));
   }
+}
+
+// ---- The switch in the firmware (mbgen_fw_reconfigure) -----------------------------------
+
+const std::vector<std::string> kCommon = {"--controller", "computed-torque", "--estimator", "ekf",
+                                          "--noise", "3e-4"};
+
+// One scenario of examples/reconfiguration/: the firmware's topology and options, its events,
+// what the firmware's folder registers and its capacities, and the path of each event.
+struct SwitchScenario {
+  std::string key, topology;
+  std::vector<std::string> options;        // trajectory, bandwidth
+  std::vector<std::string> also;           // the registry's other topologies
+  std::vector<std::pair<std::string, std::string>> events;   // t, topology
+  std::string duration;
+  std::vector<std::string> cmake;          // capacities
+  std::vector<std::string> paths;          // per event: "numeric" or "generated <prefix>"
+};
+
+const std::vector<SwitchScenario>& switch_scenarios() {
+  static const std::vector<SwitchScenario> s = {
+      {"snake", kSnake, {"--trajectory", "sine", "--bandwidth", "12"}, {kScenarios + "snake6.json"},
+       {{"1", kScenarios + "snake6.json"}}, "3", {}, {"generated snake6"}},
+      {"quadruped", kTopologies + "quadruped.json", {"--trajectory", "gait"}, {},
+       {{"1", kThreeLegs}}, "3", {}, {"numeric"}},
+      // The branch is not registered: the capacities make room for it (and for a seventh
+      // joint's refusal below).
+      {"chain", kChain, {"--trajectory", "sine"}, {}, {{"1", kBranch}, {"2.5", kChain}}, "3.5",
+       {"-DMBGEN_FW_MAX_DOF=6", "-DMBGEN_FW_MAX_MODULES=8"}, {"numeric", "generated chain4"}}};
+  return s;
+}
+
+// A CSV with its cells as text: an absent joint's cells are empty (docs/reconfiguration.md).
+struct TextCsv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+};
+
+TextCsv read_csv(const fs::path& path) {
+  TextCsv t;
+  std::istringstream in(read_text(path));
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::size_t start = 0;
+    for (std::size_t comma; (comma = line.find(',', start)) != std::string::npos; start = comma + 1)
+      cells.push_back(line.substr(start, comma - start));
+    cells.push_back(line.substr(start));
+    if (t.header.empty()) t.header = cells;
+    else t.rows.push_back(cells);
+  }
+  return t;
+}
+
+// Per column kind, the largest difference between two runs, with every cell's presence alike.
+struct Gap {
+  double angle = 0, rate = 0;
+};
+
+Gap compare_runs(const TextCsv& a, const TextCsv& b) {
+  EXPECT_EQ(a.header, b.header);
+  EXPECT_EQ(a.rows.size(), b.rows.size());
+  Gap gap;
+  for (std::size_t k = 0; k < std::min(a.rows.size(), b.rows.size()); ++k) {
+    if (a.rows[k].size() != a.header.size() || b.rows[k].size() != a.header.size()) {
+      ADD_FAILURE() << "row " << k << " has the wrong number of cells";
+      return {HUGE_VAL, HUGE_VAL};
+    }
+    for (std::size_t c = 0; c < a.header.size(); ++c) {
+      const std::string &x = a.rows[k][c], &y = b.rows[k][c];
+      if (x.empty() != y.empty()) {
+        ADD_FAILURE() << a.header[c] << " at row " << k << ": \"" << x << "\" against \"" << y
+                      << "\"";
+        return {HUGE_VAL, HUGE_VAL};
+      }
+      if (x.empty()) continue;
+      const double d = std::abs(std::strtod(x.c_str(), nullptr) - std::strtod(y.c_str(), nullptr));
+      const std::string& name = a.header[c];
+      double& worst = name.rfind("qd_", 0) == 0 || name.rfind("tau_", 0) == 0 ? gap.rate : gap.angle;
+      if (!(d <= worst)) worst = d;   // NaN sticks
+    }
+  }
+  return gap;
+}
+
+class FirmwareSwitch : public ::testing::TestWithParam<std::string> {
+ protected:
+  static void SetUpTestSuite() { tmp_ = std::make_unique<TempDir>("fw_switch"); }
+  static void TearDownTestSuite() { tmp_.reset(); }
+
+  // The scenario's folder in `scalar`, built; its host binary.
+  static fs::path build(const SwitchScenario& s, const std::string& scalar) {
+    const fs::path dir = tmp_->path() / (s.key + "-" + scalar);
+    std::vector<std::string> emit = {MBGEN_EXE, "firmware", s.topology, "-o", dir.string(),
+                                     "--scalar", scalar, "-q"};
+    for (const std::string& a : s.also) emit.insert(emit.end(), {"--also", a});
+    emit.insert(emit.end(), kCommon.begin(), kCommon.end());
+    emit.insert(emit.end(), s.options.begin(), s.options.end());
+    const RunResult w = run(emit);
+    EXPECT_EQ(w.code, 0) << describe(w);
+    std::vector<std::string> configure = {"cmake", "-S", dir.string(), "-B",
+                                          (dir / "build").string(), "-DCMAKE_BUILD_TYPE=Release",
+                                          "-DCMAKE_C_FLAGS_RELEASE=-O1",
+                                          "-DCMAKE_CXX_FLAGS_RELEASE=-O1"};
+    configure.insert(configure.end(), s.cmake.begin(), s.cmake.end());
+    const RunResult c = run(configure);
+    EXPECT_EQ(c.code, 0) << describe(c);
+    const RunResult b = run({"cmake", "--build", (dir / "build").string(), "-j2"});
+    EXPECT_EQ(b.code, 0) << b.out << b.err;
+    EXPECT_EQ((b.out + b.err).find("warning:"), std::string::npos) << b.out << b.err;
+    return dir / "build" / (fs::path(s.topology).stem().string() + "_host");
+  }
+
+  static fs::path descriptor(const std::string& topology) {
+    const fs::path bin = tmp_->path() / (fs::path(topology).stem().string() + ".bin");
+    if (!fs::exists(bin)) {
+      EXPECT_EQ(run({MBGEN_EXE, "describe", topology, "--descriptor", bin.string()}).code, 0);
+    }
+    return bin;
+  }
+
+  // The host run with the events as descriptors, and `mbgen simulate` with them as topologies
+  // (the firmware's registry as --model generated --also); each one's CSV and the host's
+  // standard error.
+  static void run_both(const SwitchScenario& s, const fs::path& host, const std::string& tag,
+                       TextCsv& host_csv, TextCsv& sim_csv, std::string& host_err) {
+    const fs::path h = tmp_->path() / (s.key + tag + "-host.csv");
+    const fs::path m = tmp_->path() / (s.key + tag + "-sim.csv");
+    std::vector<std::string> a = {host.string(), "--duration", s.duration, "--csv", h.string()};
+    std::vector<std::string> b = {MBGEN_EXE, "simulate", s.topology, "--duration", s.duration,
+                                  "--model", "generated", "--csv", m.string()};
+    for (const auto& [t, topology] : s.events) {
+      a.insert(a.end(), {"--reconfigure", t + ":" + descriptor(topology).string()});
+      b.insert(b.end(), {"--reconfigure", t + ":" + topology});
+    }
+    for (const std::string& x : s.also) b.insert(b.end(), {"--also", x});
+    b.insert(b.end(), kCommon.begin(), kCommon.end());
+    b.insert(b.end(), s.options.begin(), s.options.end());
+    const RunResult r = run(a);
+    ASSERT_EQ(r.code, 0) << describe(r);
+    host_err = r.err;
+    const RunResult q = run(b);
+    ASSERT_EQ(q.code, 0) << describe(q);
+    host_csv = read_csv(h);
+    sim_csv = read_csv(m);
+  }
+
+  static std::unique_ptr<TempDir> tmp_;
+};
+std::unique_ptr<TempDir> FirmwareSwitch::tmp_;
+
+const SwitchScenario& scenario_named(const std::string& key) {
+  for (const SwitchScenario& s : switch_scenarios())
+    if (s.key == key) return s;
+  throw std::invalid_argument(key);
+}
+
+// In double the firmware's run across the events is `mbgen simulate`'s to 1e-9 (the CSV has 12
+// digits): the same plant rule at each event, the same model path (generated where registered,
+// numeric otherwise), the same gains, covariances, trajectory and carried state; and the
+// firmware reports the path the simulator's JSON names.
+TEST_P(FirmwareSwitch, DoubleHostRunMatchesSimulateAcrossTheEvents) {
+  const SwitchScenario& s = scenario_named(GetParam());
+  const fs::path host = build(s, "double");
+  TextCsv a, b;
+  std::string err;
+  run_both(s, host, "-double", a, b, err);
+  ASSERT_GT(a.rows.size(), 2000u);
+  const Gap gap = compare_runs(a, b);
+  EXPECT_LE(gap.angle, 1e-9);
+  EXPECT_LE(gap.rate, 1e-9);
+  std::istringstream lines(err);
+  std::string line;
+  std::size_t event = 0;
+  while (std::getline(lines, line)) {
+    ASSERT_LT(event, s.paths.size()) << err;
+    EXPECT_NE(line.find("model " + s.paths[event]), std::string::npos) << line;
+    ++event;
+  }
+  EXPECT_EQ(event, s.paths.size()) << err;
+  // An undocked joint's cells are empty, as in the simulator's CSV: the last column block is
+  // the quadruped's rr_knee and the chain's b1, gone at the end, and the snake's m5, there.
+  const std::string last = a.rows.back()[a.header.size() - 1];
+  EXPECT_EQ(last.empty(), s.key != "snake");
+  std::printf("%s double: %.2g rad, %.2g rad/s or N m\n", s.key.c_str(), gap.angle, gap.rate);
+}
+
+// In float the firmware rounds every operation: the gap stays at float precision (the
+// tolerances of test_firmware_host: 1e-4 rad, 1e-3 rad/s and N m) and is above double's.
+TEST_P(FirmwareSwitch, FloatHostRunMatchesSimulateToFloatPrecision) {
+  const SwitchScenario& s = scenario_named(GetParam());
+  const fs::path host = build(s, "float");
+  TextCsv a, b;
+  std::string err;
+  run_both(s, host, "-float", a, b, err);
+  ASSERT_GT(a.rows.size(), 2000u);
+  const Gap gap = compare_runs(a, b);
+  EXPECT_LE(gap.angle, 1e-4);
+  EXPECT_LE(gap.rate, 1e-3);
+  EXPECT_GT(gap.angle, 1e-9);   // it runs in float
+  std::printf("%s float: %.2g rad, %.2g rad/s or N m\n", s.key.c_str(), gap.angle, gap.rate);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, FirmwareSwitch,
+                         ::testing::Values("snake", "quadruped", "chain"));
+
+// A driver over the chain's double folder (capacities 6 joints, 8 modules): which path runs
+// after each call, the refusals before the first step and while a switch is pending, and bad
+// descriptors: each refused with its code, the code reported through the HAL, and the torque of
+// every step exactly that of a run that never saw them.
+const char* const kSwitchDriver = R"(#include "mbgen_firmware.h"
+#include "mbgen_hal.h"
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+enum { kMax = 1 << 16, kSteps = 1600 };
+static unsigned char files[6][kMax], bad[kMax + 8];
+static unsigned sizes[6];
+static mbgen_scalar reference[kSteps][MBGEN_FW_MAX_DOF];
+static void step(long k, mbgen_scalar* tau) {
+  mbgen_scalar y[MBGEN_FW_MAX_DOF];
+  for (int i = 0; i < mbgen_fw_dof(); ++i) y[i] = 0.02 * sin(0.01 * k * (i + 1));
+  mbgen_fw_control_step(k, y, tau);
+}
+static void path(const char* what, int error) {
+  printf("%s error %d hal %d entry %d dof %d modules %d\n", what, error, mbgen_hal_last_error(),
+         mbgen_fw_model_entry(), mbgen_fw_dof(), mbgen_fw_modules());
+}
+static long g_k = 1;
+static void try_bad(const char* kind, int index, const unsigned char* bytes, unsigned size) {
+  mbgen_scalar tau[MBGEN_FW_MAX_DOF];
+  mbgen_hal_report_error(0);
+  const int error = mbgen_fw_reconfigure(bytes, size);
+  const int hal = mbgen_hal_last_error(), entry = mbgen_fw_model_entry(), dof = mbgen_fw_dof();
+  step(g_k, tau);
+  const int same = memcmp(tau, reference[g_k], sizeof tau) == 0 && entry == 0 && dof == 4;
+  printf("case %s %d error %d hal %d same %d\n", kind, index, error, hal, same);
+  ++g_k;
+}
+int main(int argc, char** argv) {
+  for (int a = 1; a < argc && a <= 6; ++a) {
+    FILE* f = fopen(argv[a], "rb");
+    sizes[a - 1] = f ? (unsigned)fread(files[a - 1], 1, kMax, f) : 0u;
+    if (f) fclose(f);
+  }
+  mbgen_scalar tau[MBGEN_FW_MAX_DOF];
+  path("start", 0);
+  path("before_step", mbgen_fw_reconfigure(files[0], sizes[0]));
+  for (long k = 0; k < 10; ++k) step(k, tau);
+  path("branch", mbgen_fw_reconfigure(files[0], sizes[0]));
+  path("pending", mbgen_fw_reconfigure(files[1], sizes[1]));
+  step(10, tau);
+  path("switched", 0);
+  path("back", mbgen_fw_reconfigure(files[1], sizes[1]));
+  step(11, tau);
+  path("switched_back", 0);
+  mbgen_fw_reset();
+  path("reset", 0);
+  for (long k = 0; k < kSteps; ++k) step(k, reference[k]);
+  mbgen_fw_reset();
+  step(0, tau);
+  const unsigned size = sizes[0];
+  const unsigned cuts[] = {0, 1, 4, 91, 92, size / 2, size - 5, size - 4, size - 1};
+  for (unsigned i = 0; i < sizeof cuts / sizeof cuts[0]; ++i) try_bad("truncated", (int)cuts[i], files[0], cuts[i]);
+  try_bad("null", 0, 0, size);
+  for (unsigned bit = 0; bit < 8 * size && g_k < kSteps - 10; ++bit) {
+    memcpy(bad, files[0], size);
+    bad[bit / 8] ^= (unsigned char)(1u << (bit % 8));
+    try_bad("bitflip", (int)bit, bad, size);
+  }
+  memcpy(bad, files[0], size);
+  bad[size] = 0;
+  try_bad("trailing", 1, bad, size + 1);
+  try_bad("too_many_modules", 0, files[2], sizes[2]);
+  try_bad("too_many_joints", 0, files[3], sizes[3]);
+  try_bad("other_base", 0, files[4], sizes[4]);
+  try_bad("moved_module", 0, files[5], sizes[5]);
+  printf("done %ld\n", g_k);
+  return 0;
+}
+)";
+
+// A topology file beside the examples' (in the test's folder).
+fs::path write_topology(const TempDir& tmp, const std::string& name, const std::string& base,
+                        const std::vector<std::string>& modules) {
+  std::string json = "{\"name\": \"" + name + "\", \"gravity\": [0.0, 0.0, -9.81],\n"
+                     "\"base\": {\"module\": \"" + base + "\", \"position\": [0.0, 0.0, 0.05], "
+                     "\"rpy\": [0.0, 0.0, 0.0]},\n\"modules\": [";
+  for (std::size_t i = 0; i < modules.size(); ++i) json += (i ? ",\n" : "\n") + modules[i];
+  const fs::path path = tmp.path() / (name + ".json");
+  mbgen::testing::write_text(path, json + "]}\n");
+  return path;
+}
+
+std::string module(const std::string& id, const std::string& parent, const std::string& dock) {
+  if (parent.empty()) return "{\"id\": \"" + id + "\", \"type\": \"backbone\"}";
+  return "{\"id\": \"" + id + "\", \"type\": \"backbone\", \"parent\": \"" + parent +
+         "\", \"parent_dock\": \"" + dock + "\", \"dock\": \"rear\"}";
+}
+
+TEST(FirmwareSwitchInput, WhichPathAndBadDescriptorsRefusedWithTheTorqueUnchanged) {
+  TempDir tmp("fw_switch_driver");
+  const SwitchScenario& s = scenario_named("chain");
+  const fs::path dir = tmp.path() / "chain";
+  std::vector<std::string> emit = {MBGEN_EXE, "firmware", kChain, "-o", dir.string(), "--scalar",
+                                   "double", "-q"};
+  emit.insert(emit.end(), kCommon.begin(), kCommon.end());
+  emit.insert(emit.end(), s.options.begin(), s.options.end());
+  ASSERT_EQ(run(emit).code, 0);
+  std::vector<std::string> configure = {"cmake", "-S", dir.string(), "-B", (dir / "build").string(),
+                                        "-DCMAKE_BUILD_TYPE=Release"};
+  configure.insert(configure.end(), s.cmake.begin(), s.cmake.end());
+  ASSERT_EQ(run(configure).code, 0);
+  const RunResult b = run({"cmake", "--build", (dir / "build").string(), "--target",
+                           "mbgen_firmware", "-j2"});
+  ASSERT_EQ(b.code, 0) << b.out << b.err;
+  mbgen::testing::write_text(tmp.path() / "driver.cpp", kSwitchDriver);
+  const fs::path driver = tmp.path() / "driver";
+  // The library's capacities are its PUBLIC definitions: the driver needs them too.
+  const RunResult c = run({"g++", "-std=c++11", "-fno-exceptions", "-fno-rtti", "-Wall", "-Wextra",
+                           "-O1", "-DMBGEN_FW_MAX_DOF=6", "-DMBGEN_FW_MAX_MODULES=8",
+                           "-I" + (dir / "src").string(),
+                           (tmp.path() / "driver.cpp").string(),
+                           (dir / "build" / "libmbgen_firmware.a").string(), "-lm", "-o",
+                           driver.string()});
+  ASSERT_EQ(c.code, 0) << describe(c);
+  // Seven joints in seven modules (beyond the 6 joints), the quadruped's 13 modules (beyond 8),
+  // the chain on another base, and the chain with m3 on m2's left dock (a module moved).
+  const fs::path seven = write_topology(
+      tmp, "chain7", "m0", {module("m0", "", ""), module("m1", "m0", "front"),
+                            module("m2", "m1", "front"), module("m3", "m2", "front"),
+                            module("m4", "m3", "front"), module("m5", "m4", "front"),
+                            module("m6", "m5", "front")});
+  const fs::path other = write_topology(
+      tmp, "other", "x0", {module("x0", "", ""), module("m1", "x0", "front"),
+                           module("m2", "m1", "front"), module("m3", "m2", "front")});
+  const fs::path moved = write_topology(
+      tmp, "moved", "m0", {module("m0", "", ""), module("m1", "m0", "front"),
+                           module("m2", "m1", "front"), module("m3", "m2", "left")});
+  std::vector<std::string> args = {driver.string()};
+  for (const fs::path& t : {fs::path(kBranch), fs::path(kChain),
+                            fs::path(kTopologies + "quadruped.json"), seven, other, moved}) {
+    const fs::path bin = tmp.path() / (t.stem().string() + ".bin");
+    ASSERT_EQ(run({MBGEN_EXE, "describe", t.string(), "--descriptor", bin.string()}).code, 0) << t;
+    args.push_back(bin.string());
+  }
+  const RunResult r = run(args);
+  ASSERT_EQ(r.code, 0) << describe(r);
+  std::istringstream lines(r.out);
+  std::string line;
+  std::vector<std::string> paths;
+  int cases = 0, refused = 0, reported = 0, same = 0;
+  std::map<std::string, int> code_of;
+  while (std::getline(lines, line)) {
+    std::istringstream w(line);
+    std::string kind, label;
+    w >> kind;
+    if (kind != "case") {
+      if (kind != "done") paths.push_back(line);
+      continue;
+    }
+    int index = 0, error = 0, hal = 0, is_same = 0;
+    w >> kind >> index >> label >> error >> label >> hal >> label >> is_same;
+    ++cases;
+    refused += error != 0;
+    reported += hal == error && error != 0;
+    same += is_same;
+    code_of[kind] = error;
+    if (!(error != 0 && hal == error && is_same)) ADD_FAILURE() << line;
+  }
+  EXPECT_GT(cases, 1200);
+  EXPECT_EQ(refused, cases);
+  EXPECT_EQ(reported, cases);
+  EXPECT_EQ(same, cases);
+  EXPECT_EQ(code_of["truncated"], 1);   // the last cut: docs/descriptor.md's kTruncated
+  EXPECT_EQ(code_of["trailing"], 4);
+  EXPECT_EQ(code_of["too_many_modules"], 7);
+  EXPECT_EQ(code_of["too_many_joints"], 24);
+  EXPECT_EQ(code_of["other_base"], 103);   // MBGEN_FW_ERROR_NOT_THIS_ORGANISM
+  EXPECT_EQ(code_of["moved_module"], 103);
+  const std::vector<std::string> expected = {
+      "start error 0 hal 0 entry 0 dof 4 modules 4",
+      "before_step error 102 hal 102 entry 0 dof 4 modules 4",   // MBGEN_FW_ERROR_NOT_STARTED
+      "branch error 0 hal 102 entry -1 dof 6 modules 6",         // numeric, from now on
+      "pending error 104 hal 104 entry -1 dof 6 modules 6",      // MBGEN_FW_ERROR_PENDING
+      "switched error 0 hal 104 entry -1 dof 6 modules 6",
+      "back error 0 hal 104 entry 0 dof 4 modules 4",            // generated again
+      "switched_back error 0 hal 104 entry 0 dof 4 modules 4",
+      "reset error 0 hal 104 entry 0 dof 4 modules 4"};
+  EXPECT_EQ(paths, expected) << r.out.substr(0, 2000);
 }
 
 }  // namespace

@@ -223,6 +223,8 @@ std::string config_preamble(const ResolvedModel& model, const FirmwareOptions& o
 
 #include ")" + code.wrapper_file + R"("
 #include "mbgen/control/control.hpp"
+#include "mbgen/control/reshape.hpp"
+#include "mbgen/control/shape_design.hpp"
 
 namespace mbgen_config {
 
@@ -378,6 +380,57 @@ std::string cmake_facts(const ResolvedModel& model, const FirmwareOptions& optio
                      target_name(options.target), scalar_name(options.scalar), models);
 }
 
+// Why the folder cannot re-derive its controller for another shape (mbgen_fw_reconfigure),
+// or empty: the host refuses the same settings with events (sim::simulate).
+std::string reconfiguration_obstacle(const FirmwareOptions& options) {
+  const sim::Scenario& s = options.scenario;
+  if (options.descriptor.empty()) return "the topology has no descriptor";
+  if (s.Kp.size() || s.Kd.size() || s.Ki.size() || s.ekf_Q.size() || s.ekf_R.size() ||
+      s.ekf_W.size() || s.ekf_V.size() || s.ekf_P0.size() || s.lower.size() || s.upper.size() ||
+      s.effort.size())
+    return "gains, limits or EKF covariances are given per joint";
+  if (s.controller == control::kLocal) return "local stabilization is designed on the host";
+  if (!s.trajectory || !s.trajectory->pattern()) return "the trajectory has no pattern";
+  return "";
+}
+
+// The pattern of the trajectory (control::PatternShape) and the design settings of every shape
+// (control::DesignSettings), the folder's own descriptor: what mbgen_fw_reconfigure starts from.
+std::string config_reconfiguration(const FirmwareOptions& options) {
+  const sim::Scenario& s = options.scenario;
+  const std::string obstacle = reconfiguration_obstacle(options);
+  std::string out = "\n// Reconfiguration (docs/reconfiguration.md): whether the controller can be "
+                    "re-derived for\n// another shape";
+  out += obstacle.empty() ? ".\n" : " (no: " + obstacle + ").\n";
+  out += fmt::format("static const bool kReconfigurable = {};\n", obstacle.empty());
+  const std::optional<sim::Pattern> p = s.trajectory ? s.trajectory->pattern() : std::nullopt;
+  const char* kind = !p ? "kNoPattern" : p->kind == "sine" ? "kSinePattern"
+                     : p->kind == "gait" ? "kGaitPattern" : "kStepPattern";
+  out += fmt::format("static const mbgen::control::PatternShape kTrajectoryPattern = {{\n"
+                     "    mbgen::control::{}, {}, {}, {}, {}}};\n", kind,
+                     number(p ? p->amplitude : 0.0), number(p ? p->omega : 0.0),
+                     number(p ? p->phase : 0.0), number(p ? p->knee_offset : 0.0));
+  const control::EnumName* strategy =
+      control::find_enum_value(control::strategy_names(), control::kStrategyCount, s.controller);
+  out += fmt::format(
+      "// strategy, bandwidth, damping, original preset, noise variance, EKF bandwidth, sample "
+      "time,\n// joint limits, effort limits\n"
+      "static const mbgen::control::DesignSettings kDesign = {{\n    mbgen::control::{}, {}, {}, "
+      "{}, {},\n    {}, {}, {}, {}}};\n",
+      strategy->identifier, number(s.bandwidth), number(s.damping),
+      s.ekf_preset == sim::EkfPreset::Original ? "true" : "false", number(s.noise_variance),
+      number(control::ekf_bandwidth(s.ekf_bandwidth, s.bandwidth)), number(s.control_dt),
+      s.joint_limits ? "true" : "false", s.effort_limits ? "true" : "false");
+  out += "// The folder's own topology descriptor (docs/descriptor.md).\n";
+  out += fmt::format("static const unsigned kDescriptorSize = {};\n", options.descriptor.size());
+  out += "static const unsigned char kDescriptor[] = {";
+  for (std::size_t i = 0; i < options.descriptor.size(); ++i)
+    out += fmt::format("{}{}", i % 16 ? " " : "\n    ", static_cast<int>(options.descriptor[i])) +
+           (i + 1 < options.descriptor.size() ? "," : "");
+  out += options.descriptor.empty() ? "0};\n" : "\n};\n";
+  return out;
+}
+
 std::size_t module_count(const ResolvedModel& model) {
   return std::max<std::size_t>(model.modules.size(), 1);
 }
@@ -430,26 +483,34 @@ std::string dispatch_member(const FunctionSpec& f, std::size_t entries) {
     params += std::string(", Scalar* ") + a.name;
     args += std::string(", ") + a.name;
   }
-  std::string s = fmt::format("  void {}({}) const {{\n    switch (entry_) {{\n", f.name, params);
+  std::string s = fmt::format("  void {}({}) const {{\n    if (numeric_) {{\n      numeric_->{}({});\n"
+                              "      return;\n    }}\n    switch (entry_) {{\n",
+                              f.name, params, f.name, args);
   for (std::size_t k = 0; k < entries; ++k)
     s += fmt::format("      case {0}: kModel{0}.{1}({2}); return;\n", k, f.name, args);
   return s + "      default: return;\n    }\n  }\n";
 }
 
-// The registry's model type: entry k's generated model behind the model interface
-// (control/model_interface.hpp), chosen at run time.
+// The registry's model type: entry k's generated model or the numeric fallback behind the
+// model interface (control/model_interface.hpp), chosen at run time.
 std::string registry_model_class(std::size_t entries) {
-  std::string s = "// Entry k's generated model behind the model interface, chosen at run time by "
-                  "a switch\n// (no function pointers: the stack checker follows every call).\n"
-                  "class Model {\n public:\n  typedef mbgen_scalar Scalar;\n"
-                  "  Model() : entry_(0) {}\n"
-                  "  // Out of range: nv() is 0 and every call does nothing.\n"
-                  "  explicit Model(int entry) : entry_(entry) {}\n"
-                  "  int entry() const { return entry_; }\n"
-                  "  int nv() const {\n"
-                  "    return entry_ >= 0 && entry_ < kCount ? kEntries[entry_].dof : 0;\n  }\n\n";
+  std::string s =
+      "// Entry k's generated model, or the numeric fallback built from a descriptor\n"
+      "// (mbgen_numeric_tree.hpp), behind the model interface, chosen at run time by a branch\n"
+      "// and a switch (no function pointers: the stack checker follows every call).\n"
+      "class Model {\n public:\n  typedef mbgen_scalar Scalar;\n"
+      "  Model() : entry_(0), numeric_(0) {}\n"
+      "  // Out of range: nv() is 0 and every call does nothing.\n"
+      "  explicit Model(int entry) : entry_(entry), numeric_(0) {}\n"
+      "  // The numeric fallback: a tree built from a descriptor, which must outlive the model.\n"
+      "  explicit Model(const mbgen_numeric::Tree* tree) : entry_(kNumericEntry), numeric_(tree) "
+      "{}\n"
+      "  // The registry's entry, or kNumericEntry for the numeric fallback.\n"
+      "  int entry() const { return entry_; }\n"
+      "  int nv() const {\n    if (numeric_) return numeric_->nv();\n"
+      "    return entry_ >= 0 && entry_ < kCount ? kEntries[entry_].dof : 0;\n  }\n\n";
   for (const FunctionSpec& f : kEmittedFunctions) s += dispatch_member(f, entries);
-  return s + "\n private:\n  int entry_;\n};\n\n";
+  return s + "\n private:\n  int entry_;\n  const mbgen_numeric::Tree* numeric_;\n};\n\n";
 }
 
 // src/mbgen_registry.hpp: canonical topology hash -> generated model (docs/firmware.md, "The
@@ -461,16 +522,27 @@ std::string registry_header(const ResolvedModel& model, const FirmwareOptions& o
   s += "// The model registry: each registered topology's canonical hash (docs/descriptor.md) "
        "and its\n// generated model. Included by mbgen_firmware.cpp only.\n"
        "#ifndef MBGEN_REGISTRY_HPP\n#define MBGEN_REGISTRY_HPP\n\n"
-       "#include \"mbgen_firmware.h\"\n";
+       "#include \"mbgen_firmware.h\"\n#include \"mbgen_numeric_tree.hpp\"\n";
   for (const RegistryRow& r : rows) s += fmt::format("#include \"{}\"\n", r.code->wrapper_file);
   s += "\n" + capacity_checks(rows) + "\nnamespace mbgen_registry {\n\n";
   s += "struct Entry {\n  unsigned long long hash;   // 0: none (no descriptor)\n"
-       "  const char* name;   // the model's C prefix\n  int dof;\n  int modules;\n};\n\n";
+       "  const char* name;   // the model's C prefix\n  int dof;\n  int modules;\n"
+       "  const char* const* joint_modules;   // the module id of each joint, in the order of q\n"
+       "};\n\n";
   s += fmt::format("static const int kCount = {};\n", rows.size());
+  s += "static const int kNumericEntry = -1;   // Model::entry() of the numeric fallback\n";
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    s += fmt::format("static const char* const kJointModules{}[] = {{", k);
+    for (const ResolvedJoint& j : rows[k].model->joints)
+      s += (j.index ? ", " : "") + escape::c_string(j.name);
+    s += "};\n";
+  }
   s += fmt::format("static const Entry kEntries[{}] = {{\n", rows.size());
-  for (const RegistryRow& r : rows)
-    s += fmt::format("    {{0x{:016x}ull, {}, {}, {}}},\n", r.hash, escape::c_string(r.code->prefix),
-                     r.model->nv(), module_count(*r.model));
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const RegistryRow& r = rows[k];
+    s += fmt::format("    {{0x{:016x}ull, {}, {}, {}, kJointModules{}}},\n", r.hash,
+                     escape::c_string(r.code->prefix), r.model->nv(), module_count(*r.model), k);
+  }
   s += "};\n\n";
   for (std::size_t k = 0; k < rows.size(); ++k)
     s += fmt::format("static const mbgen_generated::{} kModel{} = mbgen_generated::{}();\n",
@@ -558,7 +630,7 @@ std::string firmware_config(const ResolvedModel& model, const FirmwareOptions& o
          config_modules(model, modules, c.n) + config_numbers(c) +
          ekf_config(c, options.scenario) +
          config_trajectory(table, options.scenario.trajectory->name()) +
-         "\n}  // namespace mbgen_config\n\n#endif  // MBGEN_CONFIG_HPP\n";
+         config_reconfiguration(options) + "\n}  // namespace mbgen_config\n\n#endif  // MBGEN_CONFIG_HPP\n";
 }
 
 FirmwareSources generate_firmware(const ResolvedModel& model, const FirmwareOptions& options) {

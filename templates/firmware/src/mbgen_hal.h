@@ -59,6 +59,14 @@ int mbgen_hal_link_send(int from_module, int to_module, const mbgen_message* mes
    none. Default: the in-memory mailboxes. */
 int mbgen_hal_link_receive(int module, mbgen_message* message);
 
+/* A refused reconfiguration (mbgen_fw_reconfigure): its error code, a descriptor's
+   (docs/descriptor.md, 1-25) or the firmware's MBGEN_FW_ERROR_* (mbgen_firmware.h). The old
+   controller keeps running. Called from the base's context, between control steps. Default:
+   records it (see mbgen_hal_last_error). */
+void mbgen_hal_report_error(int code);
+/* The default HAL's record of the last reported error code, 0 if none. */
+int mbgen_hal_last_error(void);
+
 /* Returns at the next control tick. Wire it to a timer at the firmware's rate
    (1 / mbgen_fw_sample_time()). Default: returns at once. */
 void mbgen_hal_wait_for_tick(void);

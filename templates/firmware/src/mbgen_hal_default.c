@@ -10,8 +10,9 @@
 #define MBGEN_WEAK
 #endif
 
-/* Room for one report from every module plus one setpoint to every module, twice over. */
-#define MBGEN_HAL_MAILBOX (4 * MBGEN_FW_MODULES + 4)
+/* Room for one report from every module plus one setpoint to every module, twice over, for
+   any shape the firmware holds (MBGEN_FW_MAX_MODULES). */
+#define MBGEN_HAL_MAILBOX (4 * MBGEN_FW_MAX_MODULES + 4)
 
 typedef struct {
   mbgen_message slots[MBGEN_HAL_MAILBOX];
@@ -19,10 +20,11 @@ typedef struct {
   int count;
 } mbgen_mailbox;
 
-static mbgen_mailbox mbgen_hal_mailboxes[MBGEN_FW_MODULES];
-static mbgen_scalar mbgen_hal_motor_commands[MBGEN_FW_MODULES];
+static mbgen_mailbox mbgen_hal_mailboxes[MBGEN_FW_MAX_MODULES];
+static mbgen_scalar mbgen_hal_motor_commands[MBGEN_FW_MAX_MODULES];
+static int mbgen_hal_error;
 
-static int mbgen_hal_valid(int module) { return module >= 0 && module < MBGEN_FW_MODULES; }
+static int mbgen_hal_valid(int module) { return module >= 0 && module < MBGEN_FW_MAX_MODULES; }
 
 MBGEN_WEAK mbgen_scalar mbgen_hal_read_hinge_angle(int module) {
   (void)module;
@@ -72,3 +74,7 @@ MBGEN_WEAK int mbgen_hal_link_receive(int module, mbgen_message* message) {
 }
 
 MBGEN_WEAK void mbgen_hal_wait_for_tick(void) {}
+
+MBGEN_WEAK void mbgen_hal_report_error(int code) { mbgen_hal_error = code; }
+
+MBGEN_WEAK int mbgen_hal_last_error(void) { return mbgen_hal_error; }

@@ -4,7 +4,7 @@
 // C++11, no heap, no exceptions, no RTTI, no recursion, no stdio.
 #include "mbgen_numeric.h"
 
-#include "mbgen/dynamics/tree/numeric_tree.hpp"
+#include "mbgen_numeric_tree.hpp"
 #include "mbgen/topology/descriptor_hash.hpp"
 #include "mbgen/topology/descriptor_resolve.hpp"
 #include "mbgen_module_library.hpp"
@@ -12,7 +12,7 @@
 
 namespace {
 
-typedef mbgen::tree::NumericTree<mbgen_numeric_scalar, MBGEN_NUMERIC_CAPACITY> Tree;
+typedef mbgen_numeric::Tree Tree;
 typedef mbgen::descriptor::Descriptor<MBGEN_NUMERIC_MAX_MODULES> Descriptor;
 typedef mbgen::descriptor::JointTable<MBGEN_NUMERIC_CAPACITY> JointTable;
 

@@ -34,6 +34,9 @@ struct FirmwareOptions {
   /// The main topology's canonical hash; 0 when it has no descriptor (a resolved-model file):
   /// it is then not in the registry.
   std::uint64_t hash = 0;
+  /// The main topology's binary descriptor (docs/descriptor.md), empty without one: the
+  /// firmware checks a reconfiguration against it (mbgen_fw_reconfigure).
+  std::vector<std::uint8_t> descriptor;
   /// The other topologies with generated code in the folder (`--also`), in the given order.
   std::vector<RegisteredTopology> also;
 };
