@@ -17,7 +17,9 @@
 // reconfigure_input.h (written by `mbgen profile --reconfigure-to`: write_reconfigure_input of
 // mbgen's cortex_m4.hpp) holds the descriptors, the generated model's type, the capacities and
 // the design's numbers. The controller is Control<ModelRef<float>>, so one object runs either
-// model. C++11, no heap, no exceptions.
+// model. The stages are the firmware's own rules (mbgen_fw_reconfigure runs the same):
+// joints matched by control/reshape.hpp, the design by control/shape_design.hpp. C++11, no heap,
+// no exceptions.
 #include <stdint.h>
 #include <string.h>
 
@@ -25,7 +27,8 @@
 #include "reconfigure_input.h"
 
 #include "mbgen/control/control.hpp"
-#include "mbgen/control/ekf_covariances.hpp"
+#include "mbgen/control/reshape.hpp"
+#include "mbgen/control/shape_design.hpp"
 #include "mbgen/dynamics/tree/numeric_tree.hpp"
 #include "mbgen/topology/descriptor_resolve.hpp"
 #include "mbgen_module_library.hpp"
@@ -51,13 +54,13 @@ struct Shape {
 };
 
 // What the controller needs for a shape besides its model (Reconfiguration's arrays).
-struct Design {
-  ctl::Gains<Scalar, kMaxDof> gains;
-  Scalar lower[kMaxDof], upper[kMaxDof], effort[kMaxDof];
-  int parent[kMaxDof], component[kMaxDof], previous[kMaxDof];
-  Scalar Q[4 * kMaxDof * kMaxDof], P0[4 * kMaxDof * kMaxDof], R[kMaxDof * kMaxDof];
-  Scalar M_work[kMaxDof * kMaxDof];
-};
+typedef ctl::ShapeDesign<Scalar, kMaxDof> Design;
+
+// The design settings of every shape: the input's strategy, bandwidths and the sensor preset,
+// with the model's limits (the host's defaults).
+const ctl::DesignSettings kSettings = {
+    static_cast<ctl::StrategyKind>(input::kStrategy), input::kBandwidth, input::kDamping, false,
+    input::kSensorVariance, input::kEkfBandwidth, input::kSampleTime, true, true};
 
 // Static storage: the target's stack is small, these are large.
 desc::ResolveWorkspace<kMaxModules> g_workspace;
@@ -95,49 +98,25 @@ const char* joint_module(const Shape& shape, int joint) {
 
 // Each new joint's index before the event (by module id, docs/reconfiguration.md), or -1.
 void match_joints(const Shape& before, const Shape& after, int* previous) {
-  for (int j = 0; j < after.table.nv; ++j) {
-    previous[j] = -1;
-    for (int i = 0; i < before.table.nv; ++i)
-      if (strcmp(joint_module(before, i), joint_module(after, j)) == 0) previous[j] = i;
-  }
+  const char* ids_before[kMaxDof];
+  const char* ids_after[kMaxDof];
+  for (int j = 0; j < before.table.nv; ++j) ids_before[j] = joint_module(before, j);
+  for (int j = 0; j < after.table.nv; ++j) ids_after[j] = joint_module(after, j);
+  ctl::previous_joint_indices(ids_before, before.table.nv, ids_after, after.table.nv, previous);
 }
 
 int build(const Shape& shape, Tree& tree) {
   return tree.build(shape.table.joints, shape.table.nv, shape.table.gravity).error;
 }
 
-// The host's controller_setup for a shape: default gains at the operating point q_s, the
-// joints' limits, the filter's components by topology and its covariances by the sensor preset.
+// The host's controller_setup for a shape (control::design_shape): default gains at the
+// operating point q_s, the joints' limits, the filter's components and covariances.
 void design(const Ref& model, const Shape& shape, const double* q_s, Design& d) {
-  const int n = shape.table.nv;
-  Scalar q[kMaxDof];
-  for (int i = 0; i < n; ++i) {
-    q[i] = Scalar(q_s[i]);
-    const mbgen::tree::JointSpec& joint = shape.table.joints[i];
-    d.lower[i] = Scalar(joint.lower);
-    d.upper[i] = Scalar(joint.upper);
-    d.effort[i] = Scalar(joint.effort);
-    d.parent[i] = joint.parent;
-  }
-  ctl::default_gains(model, static_cast<ctl::StrategyKind>(input::kStrategy), q,
-                     Scalar(input::kBandwidth), Scalar(input::kDamping), d.gains, d.M_work);
-  ctl::topology_components(d.parent, n, d.component);
-  ctl::preset_covariance_matrices(false, n, input::kSensorVariance, input::kEkfBandwidth,
-                                  input::kSampleTime, d.Q, d.P0, d.R);
+  if (!ctl::design_shape(model, shape.table.joints, kSettings, q_s, d)) fail("design", 0);
 }
 
 bool swap_model(Controller& c, const Ref& model, const Design& d, const Scalar* y) {
-  ctl::Reconfiguration<Scalar, kMaxDof> change;
-  change.previous_index = d.previous;
-  change.lower = d.lower;
-  change.upper = d.upper;
-  change.effort = d.effort;
-  change.gains = &d.gains;
-  change.coupling = d.component;
-  change.Q = d.Q;
-  change.P0 = d.P0;
-  change.R = d.R;
-  return c.reconfigure(model, change, y);
+  return c.reconfigure(model, ctl::reconfiguration_of(d), y);
 }
 
 // The whole event, as a firmware runs it: 0, or the first stage's error code (the descriptor's,
