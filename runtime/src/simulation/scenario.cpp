@@ -2,6 +2,7 @@
 #include "mbgen/simulation/scenario.hpp"
 
 #include "mbgen/control/shape_design.hpp"
+#include "mbgen/dynamics/model.hpp"   // tree_joint_specs
 #include "mbgen/simulation/trajectory.hpp"
 
 #include <fmt/format.h>
@@ -10,11 +11,6 @@
 
 namespace mbgen::sim {
 
-namespace {
-// +-45 deg where the model gives no software limit: the firmware's rule after a
-// reconfiguration too (control/shape_design.hpp).
-const double kDefaultLimit = control::kDefaultJointLimit;
-}  // namespace
 
 const char* to_string(EkfPreset preset) {
   return preset == EkfPreset::Original ? "original" : "sensor";
@@ -85,18 +81,18 @@ Setup prepare(const ResolvedModel& model, const Scenario& scenario) {
       throw ScenarioError(fmt::format("the disturbance at t = {} s comes after the end of the run "
                                       "(duration {} s)", d.t, scenario.duration));
   }
-  const double inf = HUGE_VAL;
-  s.lower = Eigen::VectorXd::Constant(n, -inf);
-  s.upper = Eigen::VectorXd::Constant(n, inf);
-  s.effort = Eigen::VectorXd::Constant(n, inf);
-  for (int i = 0; i < n; ++i) {
-    const ResolvedJoint& j = model.joints[static_cast<std::size_t>(i)];
-    if (scenario.joint_limits) {
-      s.lower(i) = j.limits ? (*j.limits)[0] : -kDefaultLimit;
-      s.upper(i) = j.limits ? (*j.limits)[1] : kDefaultLimit;
-    }
-    if (scenario.effort_limits && j.effort) s.effort(i) = *j.effort;
-  }
+  // The model's limits by the rule the firmware applies to a new shape too
+  // (control::joint_limits: +-45 deg where the model gives none).
+  s.lower.resize(n);
+  s.upper.resize(n);
+  s.effort.resize(n);
+  control::DesignSettings limits{};
+  limits.joint_limits = scenario.joint_limits;
+  limits.effort_limits = scenario.effort_limits;
+  const std::vector<tree::JointSpec> joints = tree_joint_specs(model);
+  for (int i = 0; i < n; ++i)
+    control::joint_limits(joints[static_cast<std::size_t>(i)], limits, s.lower(i), s.upper(i),
+                          s.effort(i));
   auto override_vector = [n](const Eigen::VectorXd& user, const char* what, Eigen::VectorXd& to) {
     if (user.size() == 0) return;
     if (user.size() != n) throw ScenarioError(std::string(what) + " has the wrong size");
