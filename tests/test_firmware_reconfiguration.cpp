@@ -304,7 +304,11 @@ const std::vector<SwitchScenario>& switch_scenarios() {
       // The branch is not registered: the capacities make room for it (and for a seventh
       // joint's refusal below).
       {"chain", kChain, {"--trajectory", "sine"}, {}, {{"1", kBranch}, {"2.5", kChain}}, "3.5",
-       {"-DMBGEN_FW_MAX_DOF=6", "-DMBGEN_FW_MAX_MODULES=8"}, {"numeric", "generated chain4"}}};
+       {"-DMBGEN_FW_MAX_DOF=6", "-DMBGEN_FW_MAX_MODULES=8"}, {"numeric", "generated chain4"}},
+      // The gait's rule for a leg that docks (double only): the three-legged quadruped gets its
+      // rear right leg back, which eases into the four-legged gait's row.
+      {"leg_docks", kThreeLegs, {"--trajectory", "gait"}, {}, {{"1", kTopologies + "quadruped.json"}},
+       "2", {"-DMBGEN_FW_MAX_DOF=12", "-DMBGEN_FW_MAX_MODULES=13"}, {"numeric"}}};
   return s;
 }
 
@@ -457,9 +461,10 @@ TEST_P(FirmwareSwitch, DoubleHostRunMatchesSimulateAcrossTheEvents) {
   }
   EXPECT_EQ(event, s.paths.size()) << err;
   // An undocked joint's cells are empty, as in the simulator's CSV: the last column block is
-  // the quadruped's rr_knee and the chain's b1, gone at the end, and the snake's m5, there.
+  // the quadruped's rr_knee and the chain's b1, gone at the end, the snake's m5 and the docked
+  // leg's knee, there.
   const std::string last = a.rows.back()[a.header.size() - 1];
-  EXPECT_EQ(last.empty(), s.key != "snake");
+  EXPECT_EQ(last.empty(), s.key == "quadruped" || s.key == "chain");
   std::printf("%s double: %.2g rad, %.2g rad/s or N m\n", s.key.c_str(), gap.angle, gap.rate);
 }
 
@@ -481,6 +486,29 @@ TEST_P(FirmwareSwitch, FloatHostRunMatchesSimulateToFloatPrecision) {
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, FirmwareSwitch,
                          ::testing::Values("snake", "quadruped", "chain"));
+
+// The leg that docks, in double: its hip and knee take the gait's rows of the four-legged
+// shape through the firmware's rule as through the simulator's (one source), eased in.
+TEST_F(FirmwareSwitch, ALegThatDocksJoinsTheGaitAsInTheSimulator) {
+  const SwitchScenario& s = scenario_named("leg_docks");
+  const fs::path host = build(s, "double");
+  TextCsv a, b;
+  std::string err;
+  run_both(s, host, "-double", a, b, err);
+  ASSERT_GT(a.rows.size(), 1500u);
+  const Gap gap = compare_runs(a, b);
+  EXPECT_LE(gap.angle, 1e-9);
+  EXPECT_LE(gap.rate, 1e-9);
+  EXPECT_NE(err.find("12 joints, model numeric"), std::string::npos) << err;
+  // The docked knee moves: its desired angle at the end is the gait's, not a hold at 0.
+  const int column = static_cast<int>(
+      std::find(a.header.begin(), a.header.end(), "q_des_rr_knee") - a.header.begin());
+  ASSERT_LT(column, static_cast<int>(a.header.size()));
+  double largest = 0;
+  for (std::size_t k = a.rows.size() / 2; k < a.rows.size(); ++k)
+    largest = std::max(largest, std::abs(std::strtod(a.rows[k][column].c_str(), nullptr)));
+  EXPECT_GT(largest, 0.1);
+}
 
 // A driver over the chain's double folder (capacities 6 joints, 8 modules): which path runs
 // after each call, the refusals before the first step and while a switch is pending, and bad
