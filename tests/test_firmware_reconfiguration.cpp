@@ -427,6 +427,35 @@ class FirmwareSwitch : public ::testing::TestWithParam<std::string> {
     sim_csv = read_csv(m);
   }
 
+  // The host build's refusals: a file that is not a descriptor, or one beyond the capacities
+  // (the quadruped's 13 modules, the chain's folder holds 8), exits 2 naming it as the options
+  // are read; one the firmware refuses at the event (the chain with m3 moved to m2's left
+  // dock: not this organism changed, MBGEN_FW_ERROR_NOT_THIS_ORGANISM) exits 1 and writes
+  // nothing.
+  static void expect_bad_events_refused(const fs::path& host) {
+    const fs::path junk = tmp_->path() / "junk.bin", csv = tmp_->path() / "refused.csv";
+    mbgen::testing::write_text(junk, "not a descriptor");
+    const RunResult a = run({host.string(), "--reconfigure", "1:" + junk.string()});
+    EXPECT_EQ(a.code, 2) << describe(a);
+    EXPECT_NE(a.err.find("junk.bin"), std::string::npos) << a.err;
+    const RunResult b = run({host.string(), "--reconfigure",
+                             "1:" + descriptor(kTopologies + "quadruped.json").string()});
+    EXPECT_EQ(b.code, 2) << describe(b);
+    EXPECT_NE(b.err.find("quadruped.bin: more modules than the capacity"), std::string::npos)
+        << b.err;
+    const fs::path moved = tmp_->path() / "moved.json";
+    std::string text = read_text(kChain);
+    const std::string m3 = R"("parent": "m2", "parent_dock": "front")";
+    ASSERT_NE(text.find(m3), std::string::npos);
+    text.replace(text.find(m3), m3.size(), R"("parent": "m2", "parent_dock": "left")");
+    mbgen::testing::write_text(moved, text);
+    const RunResult c = run({host.string(), "--reconfigure", "1:" + descriptor(moved.string()).string(),
+                             "--csv", csv.string()});
+    EXPECT_EQ(c.code, 1) << describe(c);
+    EXPECT_NE(c.err.find("error 103"), std::string::npos) << c.err;
+    EXPECT_FALSE(fs::exists(csv));
+  }
+
   static std::unique_ptr<TempDir> tmp_;
 };
 std::unique_ptr<TempDir> FirmwareSwitch::tmp_;
@@ -466,6 +495,7 @@ TEST_P(FirmwareSwitch, DoubleHostRunMatchesSimulateAcrossTheEvents) {
   const std::string last = a.rows.back()[a.header.size() - 1];
   EXPECT_EQ(last.empty(), s.key == "quadruped" || s.key == "chain");
   std::printf("%s double: %.2g rad, %.2g rad/s or N m\n", s.key.c_str(), gap.angle, gap.rate);
+  if (s.key == "chain") expect_bad_events_refused(host);
 }
 
 // In float the firmware rounds every operation: the gap stays at float precision (the
