@@ -2,6 +2,7 @@
 // command line, runs the chosen command and turns every failure into a message and an exit code.
 #include "cli_common.hpp"
 
+#include "mbgen/support/edit_distance.hpp"
 #include "mbgen/topology/model_io.hpp"
 
 #include <fmt/format.h>
@@ -64,29 +65,13 @@ const Command* find_command(const Commands& commands, const std::string& name) {
   return nullptr;
 }
 
-// Levenshtein distance, for suggesting the command a typo meant.
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
-
 // A first word that is no file but is close to a command's name is a typo, not the main job's
 // FILE: say so (exit 2) rather than "no such file".
 int refuse_mistyped_command(const Commands& commands, const std::string& word) {
   std::error_code ignored;
   if (word.size() > 32 || std::filesystem::exists(word, ignored)) return 0;
   for (const Command& c : commands) {
-    if (edit_distance(word, c.app->get_name()) <= 2) {
+    if (mbgen::edit_distance(word, c.app->get_name()) <= 2) {
       std::cerr << fmt::format("mbgen: unknown command \"{}\": did you mean \"{}\"? (`mbgen "
                                "FILE` needs an existing file)\n",
                                word, c.app->get_name());

@@ -260,6 +260,21 @@ TEST_F(CliTest, MissingFileExitsTwoNamingIt) {
   }
 }
 
+// A first word within edit distance 2 of a command's name is taken for a typo of it (docs/cli.md),
+// never for the firmware job's FILE; one that is farther off is left to the FILE's check.
+TEST_F(CliTest, AMistypedCommandIsNamedWithTheCommandItMeant) {
+  RunResult r = run({"simualte", pendulum_});   // a swap: distance 2
+  EXPECT_EQ(r.code, 2) << describe(r);
+  EXPECT_NE(r.err.find("unknown command \"simualte\": did you mean \"simulate\"?"),
+            std::string::npos) << r.err;
+  r = run({"chek", pendulum_});                  // one deletion
+  EXPECT_EQ(r.code, 2) << describe(r);
+  EXPECT_NE(r.err.find("did you mean \"check\"?"), std::string::npos) << r.err;
+  r = run({"xyzzyplugh"});                       // far from every command: a missing FILE
+  EXPECT_EQ(r.code, 2) << describe(r);
+  EXPECT_EQ(r.err.find("did you mean"), std::string::npos) << r.err;
+}
+
 TEST_F(CliTest, BadUsageExitsTwoWithMessage) {
   RunResult r = run({"check"});
   EXPECT_EQ(r.code, 2) << describe(r);

@@ -1,6 +1,7 @@
 // Topology files and resolved-model files: every refusal of docs/topology.md names
 // the file and the JSON path; good files resolve to values derived by hand from the mating
 // formula T_world<-childdock = T_world<-parentdock R_x(rotation) R_z(180 deg).
+#include "mbgen/support/edit_distance.hpp"
 #include "mbgen/topology/model_io.hpp"
 #include "support/random_models.hpp"
 
@@ -106,6 +107,26 @@ void expect_near(const Vector3d& actual, const Vector3d& expected, double tol = 
 void expect_near(const Matrix3d& actual, const Matrix3d& expected, double tol = kTol) {
   EXPECT_LT((actual - expected).norm(), tol) << "actual\n" << actual << "\nexpected\n"
                                              << expected;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The edit distance behind every "did you mean" (a topology's keys here, the command line's
+// commands in test_cli). Expected values counted by hand: the fewest single-byte insertions,
+// deletions and substitutions.
+
+TEST(EditDistance, CountsInsertionsDeletionsAndSubstitutions) {
+  using mbgen::edit_distance;
+  EXPECT_EQ(edit_distance("", ""), 0u);
+  EXPECT_EQ(edit_distance("", "abc"), 3u);             // three insertions
+  EXPECT_EQ(edit_distance("abc", ""), 3u);             // three deletions
+  EXPECT_EQ(edit_distance("position", "position"), 0u);
+  EXPECT_EQ(edit_distance("postion", "position"), 1u);   // insert 'i'
+  EXPECT_EQ(edit_distance("kitten", "sitting"), 3u);     // k->s, e->i, insert g
+  EXPECT_EQ(edit_distance("sitting", "kitten"), 3u);     // and back
+  EXPECT_EQ(edit_distance("flaw", "lawn"), 2u);          // delete f, insert n
+  EXPECT_EQ(edit_distance("simualte", "simulate"), 2u);  // a swap is two substitutions
+  EXPECT_EQ(edit_distance("abc", "xyz"), 3u);            // substitutions only
+  EXPECT_EQ(edit_distance("intention", "execution"), 5u);
 }
 
 // ---------------------------------------------------------------------------------------------

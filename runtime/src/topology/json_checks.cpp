@@ -1,5 +1,7 @@
 #include "json_checks.hpp"
 
+#include "mbgen/support/edit_distance.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <fmt/format.h>
 
@@ -84,26 +86,6 @@ std::string join(const std::vector<std::string>& words, const std::string& separ
   }
   return out;
 }
-
-namespace {
-
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      const std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + cost});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
-
-}  // namespace
 
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates) {
   std::size_t best = 3;
