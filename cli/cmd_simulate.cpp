@@ -5,6 +5,7 @@
 #include "scenario_options.hpp"
 
 #include "mbgen/generator/compiled_model.hpp"
+#include "mbgen/simulation/controller_registry.hpp"
 #include "mbgen/simulation/simulation.hpp"
 #include "mbgen/support/output_files.hpp"
 #ifdef MBGEN_WITH_MUJOCO
@@ -79,49 +80,23 @@ std::shared_ptr<sim::Plant> make_plant(const SimulateOptions& o, const ResolvedM
 }
 
 // The pictures of a MuJoCo run beside the --plot PNG (docs/plant.md): top view, and a side
-// view for legged organisms.
+// view for legged organisms, staged with the run's other outputs.
 void render_plant_views(const sim::Scenario& s, const ResolvedModel& model,
-                        const std::string& plot, const std::string& title) {
+                        const std::string& plot, const std::string& title,
+                        OutputTransaction& output) {
 #ifdef MBGEN_WITH_MUJOCO
   if (const auto* mujoco = dynamic_cast<const plant::MujocoPlant*>(s.plant.get()))
-    plant::render_views(*mujoco, plot, title, !sim::find_legs(model).empty());
+    plant::render_views(*mujoco, plot, title, !sim::find_legs(model).empty(), output);
 #else
-  (void)s, (void)model, (void)plot, (void)title;
+  (void)s, (void)model, (void)plot, (void)title, (void)output;
 #endif
 }
 
-sim::Disturbance parse_disturbance(const std::string& text, const ResolvedModel& model) {
-  const auto first = text.find(':');
-  const auto second = first == std::string::npos ? first : text.find(':', first + 1);
-  if (second == std::string::npos || text.find(':', second + 1) != std::string::npos) {
-    throw UsageError(fmt::format("--disturbance: \"{}\" is not t:joint:rad (e.g. 0.55:0:-0.15)",
-                                 text));
-  }
-  sim::Disturbance d;
-  d.t = parse_vector("--disturbance (time)", text.substr(0, first), 1)(0);
-  d.delta = parse_vector("--disturbance (size)", text.substr(second + 1), 1)(0);
-  const std::string joint = text.substr(first + 1, second - first - 1);
-  bool digits = !joint.empty();
-  for (char c : joint) digits = digits && std::isdigit(static_cast<unsigned char>(c));
-  d.joint = -1;
-  if (digits) {
-    d.joint = std::stoi(joint);
-  } else {
-    for (const ResolvedJoint& j : model.joints)
-      if (j.name == joint) d.joint = j.index;
-  }
-  if (d.joint < 0 || d.joint >= model.nv()) {
-    throw UsageError(fmt::format("--disturbance: \"{}\": no joint \"{}\" (give an index 0..{} or "
-                                 "a joint name of `mbgen describe`)",
-                                 text, joint, model.nv() - 1));
-  }
-  return d;
-}
-
-// The CSV and the plot all or nothing: both are staged, gnuplot draws from the staged CSV (or
-// from a scratch copy when only the plot is asked for), and only then are they put in place.
+// The CSV, the plot and the plant's pictures all or nothing: all are staged, gnuplot draws from
+// the staged CSV (or from a scratch copy when only the plot is asked for), and only then are
+// they put in place.
 void write_outputs(const SimulateOptions& o, const sim::SimulationResult& result,
-                   const std::string& title) {
+                   const sim::Scenario& s, const ResolvedModel& model, const std::string& title) {
   if (o.csv.empty() && o.plot.empty()) return;
   const std::string csv = sim::csv_text(result);
   OutputTransaction scratch;   // never committed: gone when it goes out of scope
@@ -139,6 +114,7 @@ void write_outputs(const SimulateOptions& o, const sim::SimulationResult& result
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(output.with_target_names(e.what()));
   }
+  render_plant_views(s, model, o.plot, title, output);
   output.commit();
 }
 
@@ -177,32 +153,26 @@ std::vector<sim::ReconfigurationEvent> parse_reconfigurations(const SimulateOpti
 }
 
 // With --model generated the run stands for a firmware built for FILE and every --also: a
-// topology among them gets its generated model (compiled and loaded once), any other the
-// numeric runtime.
-sim::ControllerModelSource controller_models(const SimulateOptions& o, const ResolvedModel& model,
-                                             const generator::GenerateOptions& generate) {
-  if (o.model != "generated") return nullptr;
-  auto known = std::make_shared<std::vector<std::shared_ptr<const ResolvedModel>>>();
-  known->push_back(std::make_shared<const ResolvedModel>(model));
+// topology among them gets its generated model, compiled and loaded once per run (FILE's is
+// `compiled`, the run's first controller model), any other the numeric runtime.
+sim::ControllerModelSource controller_models(
+    const SimulateOptions& o, const ResolvedModel& model,
+    const std::shared_ptr<const generator::CompiledModel>& compiled,
+    const generator::GenerateOptions& generate) {
+  std::vector<std::shared_ptr<const ResolvedModel>> known;
+  known.push_back(std::make_shared<const ResolvedModel>(model));
   for (const std::string& file : o.also)
-    known->push_back(std::make_shared<const ResolvedModel>(load_model(file)));
-  return [known, generate](const ResolvedModel& target) {
-    std::vector<const ResolvedModel*> list;
-    for (const auto& m : *known) list.push_back(m.get());
-    sim::ControllerModelChoice choice;
-    if (sim::known_topology(list, target) < 0) {
-      auto numeric = std::make_shared<const NumericModel>(target);
-      choice.model = control::ModelRef<double>(*numeric);
-      choice.owner = numeric;
-      return choice;
-    }
-    std::shared_ptr<const generator::CompiledModel> compiled =
-        generator::CompiledModel::build(target, generate);
-    choice.model = control::ModelRef<double>(*compiled);
-    choice.kind = "generated";
-    choice.owner = compiled;
-    return choice;
-  };
+    known.push_back(std::make_shared<const ResolvedModel>(load_model(file)));
+  return sim::registry_controller_models(
+      std::move(known), [compiled, generate](const ResolvedModel& entry, int index) {
+        std::shared_ptr<const generator::CompiledModel> built =
+            index == 0 ? compiled : generator::CompiledModel::build(entry, generate);
+        sim::ControllerModelChoice choice;
+        choice.model = control::ModelRef<double>(*built);
+        choice.kind = "generated";
+        choice.owner = built;
+        return choice;
+      });
 }
 
 void refuse_reconfiguration_options(const SimulateOptions& o) {
@@ -264,8 +234,9 @@ int run_simulate(const SimulateOptions& o) {
     generator::GenerateOptions generate;
     generate.target = o.target == "blackfin" ? generator::Target::Blackfin
                                              : generator::Target::Portable;
-    s.controller_models = controller_models(o, model, generate);
-    const auto compiled = generator::CompiledModel::build(model, generate);
+    const std::shared_ptr<const generator::CompiledModel> compiled =
+        generator::CompiledModel::build(model, generate);
+    s.controller_models = controller_models(o, model, compiled, generate);
     result = run_scenario(model, *compiled, s);
     model_label = std::string("generated (") + generator::target_name(generate.target) + ")";
   } else {
@@ -277,8 +248,7 @@ int run_simulate(const SimulateOptions& o) {
 
   const std::string title = fmt::format("{}: {}, estimator {}, {} trajectory", model.name,
                                         so.controller, so.estimator, so.trajectory);
-  write_outputs(o, result, title);
-  if (!o.plot.empty()) render_plant_views(s, model, o.plot, title);
+  write_outputs(o, result, s, model, title);
   const std::string name = model.name.empty() ? file_label(o.path) : model.name;
   if (o.json) {
     std::cout << sim::json_summary(metrics, s, result, name);

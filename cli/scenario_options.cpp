@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <cctype>
 #include <cmath>
 
 namespace mbgen::cli {
@@ -167,6 +168,36 @@ std::shared_ptr<sim::Trajectory> make_trajectory(const ScenarioOptions& o,
   } catch (const sim::ScenarioError& e) {
     throw UsageError(e.what());
   }
+}
+
+// "t:joint:rad"; the joint by index or by name (its module id). An index is at most 9 digits
+// (std::stoi's range) before it is compared with the model's size.
+sim::Disturbance parse_disturbance(const std::string& text, const ResolvedModel& model) {
+  const auto first = text.find(':');
+  const auto second = first == std::string::npos ? first : text.find(':', first + 1);
+  if (second == std::string::npos || text.find(':', second + 1) != std::string::npos) {
+    throw UsageError(fmt::format("--disturbance: \"{}\" is not t:joint:rad (e.g. 0.55:0:-0.15)",
+                                 text));
+  }
+  sim::Disturbance d;
+  d.t = parse_vector("--disturbance (time)", text.substr(0, first), 1)(0);
+  d.delta = parse_vector("--disturbance (size)", text.substr(second + 1), 1)(0);
+  const std::string joint = text.substr(first + 1, second - first - 1);
+  bool digits = !joint.empty();
+  for (char c : joint) digits = digits && std::isdigit(static_cast<unsigned char>(c));
+  d.joint = -1;
+  if (digits) {
+    if (joint.size() <= 9) d.joint = std::stoi(joint);
+  } else {
+    for (const ResolvedJoint& j : model.joints)
+      if (j.name == joint) d.joint = j.index;
+  }
+  if (d.joint < 0 || d.joint >= model.nv()) {
+    throw UsageError(fmt::format("--disturbance: \"{}\": no joint \"{}\" (give an index 0..{} or "
+                                 "a joint name of `mbgen describe`)",
+                                 text, joint, model.nv() - 1));
+  }
+  return d;
 }
 
 }  // namespace mbgen::cli

@@ -56,4 +56,8 @@ Eigen::VectorXd parse_numbers(const std::string& option, const std::string& text
 /// A gain: one value k (k I), n values (a diagonal) or n * n values (row-major).
 Eigen::MatrixXd parse_gain(const std::string& option, const std::string& text, int n);
 
+/// --disturbance T:JOINT:RAD: at T s the joint (an index or a joint name) is displaced by RAD.
+/// Throws UsageError naming the text.
+sim::Disturbance parse_disturbance(const std::string& text, const ResolvedModel& model);
+
 }  // namespace mbgen::cli

@@ -309,5 +309,25 @@ TEST(MujocoPlantCliTest, JsonCarriesTheBaseAndPicturesAreDrawn) {
   EXPECT_FALSE(fs::exists(dir / "snake_side.png"));
 }
 
+// The pictures are outputs of the run like the CSV and the plot: when the side view cannot be
+// put in place (its name is taken by a folder), none of them is (docs/cli.md, all or nothing).
+TEST(MujocoPlantCliTest, APictureThatCannotBeWrittenLeavesNoOutput) {
+  const testing::TempDir dir("plant-cli-atomic");
+  fs::create_directories(dir / "run_side.png" / "inside");
+  const testing::RunResult r =
+      mbgen({"simulate", kExamples + "quadruped.json", "--controller", "computed-torque",
+             "--trajectory", "gait", "--duration", "0.2", "--plant", "mujoco", "--floating-base",
+             "--ground", "--csv", (dir / "run.csv").string(), "--plot",
+             (dir / "run.png").string()});
+  EXPECT_NE(r.code, 0) << testing::describe(r);
+  EXPECT_NE(r.err.find((dir / "run_side.png").string()), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find(".mbgen-"), std::string::npos) << "names a temporary: " << r.err;
+  std::vector<std::string> left;
+  for (const auto& entry : fs::directory_iterator(dir.path()))
+    left.push_back(entry.path().filename().string());
+  EXPECT_EQ(left, std::vector<std::string>{"run_side.png"});   // the folder, and nothing else
+  EXPECT_TRUE(fs::exists(dir / "run_side.png" / "inside"));
+}
+
 }  // namespace
 }  // namespace mbgen

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <stdexcept>
 
 namespace mbgen::plant {
 
@@ -114,16 +115,22 @@ std::string view_path(const std::string& plot_path, const std::string& view) {
 }
 
 std::vector<std::string> render_views(const MujocoPlant& plant, const std::string& plot_path,
-                                      const std::string& title, bool side) {
+                                      const std::string& title, bool side,
+                                      OutputTransaction& output) {
   std::vector<std::string> written;
   for (bool s : {false, true}) {
     if (s && !side) continue;
     const std::string path = view_path(plot_path, s ? "side" : "top");
-    sim::render_gnuplot(
-        [&](const std::string& png) {
-          return view_script(plant, s, png, title + (s ? ": side view" : ": top view"));
-        },
-        path);
+    const std::string staged = output.stage_path(path);
+    try {
+      sim::render_gnuplot(
+          [&](const std::string& png) {
+            return view_script(plant, s, png, title + (s ? ": side view" : ": top view"));
+          },
+          staged);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(output.with_target_names(e.what()));
+    }
     written.push_back(path);
   }
   return written;
