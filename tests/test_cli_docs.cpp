@@ -1,9 +1,16 @@
 // The example outputs of docs/cli.md and docs/analyze.md are the tool's real output: every fenced
 // block that follows a line `<!-- output of: mbgen ARGS ; mbgen ARGS ... -->` must equal what
 // those commands print (stdout, then stderr, each command in turn), run from the project's root.
+// A block of JSON (eval's output) is compared as JSON: the same keys, strings and shapes, and
+// numbers that agree to 1e-12 relative to their size, since their 17th digit depends on the
+// compiler's rounding (a Release and a sanitized -O1 build differ there).
 #include "support/process.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
 
 #include <filesystem>
 #include <sstream>
@@ -58,6 +65,33 @@ std::vector<Example> examples_of(const std::string& markdown) {
   return examples;
 }
 
+// Whether two JSON values are the same up to the last digits of their numbers.
+bool same_json(const nlohmann::json& a, const nlohmann::json& b) {
+  if (a.is_number() && b.is_number()) {
+    const double x = a.get<double>(), y = b.get<double>();
+    return std::abs(x - y) <= 1e-12 * std::max({1.0, std::abs(x), std::abs(y)});
+  }
+  if (a.type() != b.type() || a.size() != b.size()) return false;
+  if (a.is_array())
+    return std::equal(a.begin(), a.end(), b.begin(), [](const auto& p, const auto& q) {
+      return same_json(p, q);
+    });
+  if (a.is_object()) {
+    for (auto it = a.begin(); it != a.end(); ++it)
+      if (!b.contains(it.key()) || !same_json(it.value(), b.at(it.key()))) return false;
+    return true;
+  }
+  return a == b;
+}
+
+// What a command printed is what the block shows: the same text, or for JSON the same document.
+bool shows(const std::string& shown, const std::string& printed) {
+  if (shown == printed) return true;
+  const auto a = nlohmann::json::parse(shown, nullptr, false);
+  const auto b = nlohmann::json::parse(printed, nullptr, false);
+  return !a.is_discarded() && !b.is_discarded() && same_json(a, b);
+}
+
 // Runs every example of the page (docs/NAME) and compares what it prints with the block.
 void expect_examples_true(const std::string& page, std::size_t at_least) {
   const fs::path root(MBGEN_SOURCE_DIR);
@@ -74,12 +108,13 @@ void expect_examples_true(const std::string& page, std::size_t at_least) {
       const RunResult r = run_program(argv, options);
       printed += r.out + r.err;
     }
-    EXPECT_EQ(printed, e.shown) << "docs/" << page << ":" << e.line << ": the block shows other "
-                                << "output than its commands print; paste what they print";
+    EXPECT_TRUE(shows(e.shown, printed))
+        << "docs/" << page << ":" << e.line << ": the block shows other output than its commands "
+        << "print; paste what they print:\n" << printed << "\nnot\n" << e.shown;
   }
 }
 
-TEST(CliDocs, ExampleOutputsAreWhatTheToolPrints) { expect_examples_true("cli.md", 3); }
+TEST(CliDocs, ExampleOutputsAreWhatTheToolPrints) { expect_examples_true("cli.md", 6); }
 
 TEST(CliDocs, AnalyzeExampleIsWhatTheToolPrints) { expect_examples_true("analyze.md", 1); }
 
