@@ -269,8 +269,9 @@ TEST(AllOrNothing, SimulateKeepsNoCsvWhenThePlotFails) {
 // ---- Injection: text from an input never reaches emitted code unescaped. -------------------
 
 // A name and ids that would close a C comment, start a trigraph, open a CMake bracket comment
-// or Markdown markup, in a folder whose name holds "*/", a line break and a CMake command.
-constexpr const char* kEvilName = "x*/int mbgen_injected_name;/*??/<b>`";
+// or Markdown markup, in a folder whose name holds "*/", a line break and a CMake command. The
+// trigraph is split across two literals so that this source holds none (-Wtrigraphs).
+constexpr const char* kEvilName = "x*/int mbgen_injected_name;/*?" "?/<b>`";
 constexpr const char* kEvilId = "m*/int mbgen_injected_id;//\\";
 
 fs::path write_evil_topology(const fs::path& dir) {

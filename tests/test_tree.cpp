@@ -221,10 +221,11 @@ TEST(TreeScalarTest, FloatAgreesWithDouble) {
                           qdd = random_vector(rng, n, 1.0).cast<float>();
     const Eigen::VectorXd q64 = q.cast<double>(), qd64 = qd.cast<double>(),
                           qdd64 = qdd.cast<double>();
-    auto compare = [&](const char* what, const Eigen::VectorXf& x, const Eigen::VectorXd& y,
-                       double tol) {
+    // A lambda cannot capture a structured binding before C++20 (clang refuses): a name.
+    auto compare = [&, name = label](const char* what, const Eigen::VectorXf& x,
+                                     const Eigen::VectorXd& y, double tol) {
       const double scale = std::max(1e-3, y.cwiseAbs().maxCoeff());
-      EXPECT_LT((x.cast<double>() - y).cwiseAbs().maxCoeff() / scale, tol) << label << " " << what;
+      EXPECT_LT((x.cast<double>() - y).cwiseAbs().maxCoeff() / scale, tol) << name << " " << what;
     };
     Eigen::VectorXf xf(n * n), yf(n * n);
     Eigen::VectorXd xd(n * n), yd(n * n);
