@@ -42,9 +42,11 @@ endif()
 add_library(mbgen_warnings INTERFACE)
 target_compile_options(mbgen_warnings INTERFACE -Wall -Wextra $<$<BOOL:${MBGEN_WERROR}>:-Werror>)
 
-# Fuzzing (docs/fuzzing.md): clang, the runtime and the fuzz targets only, all instrumented,
-# under ASan and UBSan unless MBGEN_SANITIZE names others.
-option(MBGEN_FUZZ "Build only the runtime and the libFuzzer targets (needs clang)" OFF)
+# Fuzzing (docs/fuzzing.md): clang, the libFuzzer targets (fuzz/) next to everything else,
+# under ASan and UBSan unless MBGEN_SANITIZE names others. One sanitized tree, build-sanitize/
+# (scripts/sanitize-tree.sh), builds both the fuzz targets and the unit tests, so the objects
+# they share are compiled once.
+option(MBGEN_FUZZ "Also build the libFuzzer targets (needs clang; implies sanitizers)" OFF)
 if(MBGEN_FUZZ AND NOT MBGEN_SANITIZE)
   set(MBGEN_SANITIZE address,undefined)
 endif()
@@ -65,14 +67,11 @@ endif()
 
 include(cmake/EmbedFiles.cmake)
 
-if(MBGEN_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-    message(FATAL_ERROR "MBGEN_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
-  endif()
-  add_compile_options(-fsanitize=fuzzer-no-link -g)   # coverage for libFuzzer, everywhere
-  add_subdirectory(runtime)
-  add_subdirectory(fuzz)
-  return()
+if(MBGEN_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "MBGEN_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
+endif()
+if(MBGEN_FUZZ AND MBGEN_RUNTIME_ONLY)
+  message(FATAL_ERROR "MBGEN_FUZZ needs the command line's sources (MBGEN_RUNTIME_ONLY=OFF)")
 endif()
 
 # The stages, in the order data flows through them (docs/architecture.md): topology -> resolved
@@ -80,6 +79,12 @@ endif()
 # the profiler and the command line on top.
 add_subdirectory(runtime)
 add_library(mbgen::runtime ALIAS mbgen_runtime)
+if(MBGEN_FUZZ)
+  # Coverage for libFuzzer in the code the fuzz targets read through (the runtime; the targets
+  # add it to their own sources); the rest of the tree, and so the unit tests, runs without it.
+  target_compile_options(mbgen_runtime PRIVATE -fsanitize=fuzzer-no-link)
+  add_subdirectory(fuzz)
+endif()
 if(NOT MBGEN_RUNTIME_ONLY)
   add_subdirectory(plant)   # MuJoCo as a plant, optional (plant/CMakeLists.txt)
   add_subdirectory(generator)

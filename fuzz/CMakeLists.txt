@@ -1,8 +1,8 @@
 # libFuzzer targets (clang's -fsanitize=fuzzer): the topology reader, the resolved-model reader,
-# the binary topology descriptor's decoder and resolver, and the command line's value parsers.
-# Configured by the top-level MBGEN_FUZZ option, which builds only the runtime and these, every
-# object under the sanitizers of MBGEN_SANITIZE (ASan and UBSan by default); scripts/fuzz.sh
-# runs them (docs/fuzzing.md).
+# the binary topology descriptor's decoder and resolver, the command line's value parsers and
+# simulate's --disturbance parser. Configured by the top-level MBGEN_FUZZ option, in a tree
+# whose every object is under the sanitizers of MBGEN_SANITIZE (ASan and UBSan by default);
+# scripts/fuzz.sh runs them (docs/fuzzing.md).
 set(MBGEN_FUZZ_FLAGS -fsanitize=fuzzer)
 
 function(mbgen_fuzz_target name)
@@ -16,8 +16,15 @@ endfunction()
 mbgen_fuzz_target(fuzz_topology fuzz_topology.cpp)
 mbgen_fuzz_target(fuzz_resolved_model fuzz_resolved_model.cpp)
 mbgen_fuzz_target(fuzz_descriptor fuzz_descriptor.cpp)
-# The value parsers live in the tool's own sources; they are compiled in here.
-mbgen_fuzz_target(fuzz_cli_values fuzz_cli_values.cpp ${PROJECT_SOURCE_DIR}/cli/cli_common.cpp
-                  ${PROJECT_SOURCE_DIR}/cli/scenario_options.cpp)
-target_include_directories(fuzz_cli_values PRIVATE ${PROJECT_SOURCE_DIR}/cli)
-target_link_libraries(fuzz_cli_values PRIVATE CLI11::CLI11 fmt::fmt)
+# The value parsers live in the tool's own sources; compiled here once, with coverage, for both
+# targets that read through them.
+add_library(mbgen_fuzz_cli STATIC ${PROJECT_SOURCE_DIR}/cli/cli_common.cpp
+            ${PROJECT_SOURCE_DIR}/cli/scenario_options.cpp)
+target_compile_options(mbgen_fuzz_cli PRIVATE -fsanitize=fuzzer-no-link)
+target_include_directories(mbgen_fuzz_cli PUBLIC ${PROJECT_SOURCE_DIR}/cli)
+target_link_libraries(mbgen_fuzz_cli PUBLIC mbgen_runtime CLI11::CLI11 fmt::fmt
+                      PRIVATE mbgen_warnings)
+mbgen_fuzz_target(fuzz_cli_values fuzz_cli_values.cpp)
+target_link_libraries(fuzz_cli_values PRIVATE mbgen_fuzz_cli)
+mbgen_fuzz_target(fuzz_disturbance fuzz_disturbance.cpp)
+target_link_libraries(fuzz_disturbance PRIVATE mbgen_fuzz_cli)

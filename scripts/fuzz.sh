@@ -1,23 +1,21 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets with clang under ASan and UBSan (build-fuzz/) and runs each for
-# SECONDS (default 60) from its seed corpus in tests/data/fuzz/ plus the examples and test
-# topologies. A crash, a leak, a sanitizer report or a broken contract stops the run with the
-# input saved in out/fuzz/<target>/; copy it into tests/data/fuzz/regressions/ (a test reads
-# every file there). docs/fuzzing.md.
-# Usage: scripts/fuzz.sh [SECONDS] [TARGET...]   (targets: topology resolved_model descriptor cli_values)
+# Builds the libFuzzer targets in the sanitized tree, build-sanitize/ (clang, ASan and UBSan,
+# scripts/sanitize-tree.sh), and runs each for SECONDS (default 60) from its seed corpus in
+# tests/data/fuzz/ plus the examples and test topologies. A crash, a leak, a sanitizer report or
+# a broken contract stops the run with the input saved in out/fuzz/<target>/; copy it into
+# tests/data/fuzz/regressions/ (a test reads every file there). docs/fuzzing.md.
+# Usage: scripts/fuzz.sh [SECONDS] [TARGET...]
+#        (targets: topology resolved_model descriptor cli_values disturbance)
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 seconds="${1:-60}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(topology resolved_model descriptor cli_values)
+[ ${#targets[@]} -gt 0 ] || targets=(topology resolved_model descriptor cli_values disturbance)
 
-"$root/scripts/install-deps.sh"
-build="$root/build-fuzz"
-cmake -S "$root" -B "$build" -DMBGEN_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang >/dev/null
-cmake --build "$build" -j"$(nproc)"
+build="$root/build-sanitize"
+"$root/scripts/sanitize-tree.sh" "${targets[@]/#/fuzz_}"
 
 for target in "${targets[@]}"; do
   corpus="$root/out/fuzz/$target/corpus"

@@ -83,3 +83,15 @@ list(REMOVE_ITEM MBGEN_UNIT_EXECUTABLES test_firmware_targets test_firmware_host
      test_descriptor_firmware test_firmware_reconfiguration test_generator
      test_generated_golden test_install)
 add_custom_target(unit-tests DEPENDS ${MBGEN_UNIT_EXECUTABLES})
+
+# The unit tests that also run under ASan and UBSan in CI (scripts/test-sanitize.sh builds this
+# target in build-sanitize/; docs/architecture.md says why these): the runtime's spatial algebra,
+# dynamics and joint trees, the topology and descriptor readers, the controllers, EKF and their
+# allocation checks, the closed loop across reconfigurations, and the command line's parsing and
+# hostile input. The rest of the unit label (the generator, exports, profiler, DSP library,
+# MuJoCo plant, long studies) is left to the Release build: compiling it sanitized would double
+# CI's time.
+set(MBGEN_SANITIZED_EXECUTABLES test_spatial test_dynamics test_tree test_physics test_topology
+    test_descriptor test_control test_control_matrix test_control_allocation test_allocation
+    test_ekf test_controller_registry test_cli test_hostile_input)
+add_custom_target(sanitized-unit-tests DEPENDS ${MBGEN_SANITIZED_EXECUTABLES})
