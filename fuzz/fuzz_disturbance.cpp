@@ -18,6 +18,7 @@ namespace {
 const mbgen::ResolvedModel& pendulum() {
   static const mbgen::ResolvedModel model = mbgen::resolve_topology(nlohmann::json::parse(R"({
     "name": "pendulum2",
+    "base": { "module": "mount" },
     "modules": [
       { "id": "mount", "type": "backbone", "locked": true },
       { "id": "upper", "type": "backbone", "parent": "mount", "parent_dock": "front", "dock": "rear" },
