@@ -852,7 +852,8 @@ TEST(TopologyResolution, ScoutHasItsBatteryLow) {
 }
 
 TEST(TopologyResolution, BuiltinJointLimitsAndEffort) {
-  const auto& joint = load(snake(1)).joints[0];
+  const ResolvedModel model = load(snake(1));   // a reference into a temporary would dangle
+  const auto& joint = model.joints[0];
   ASSERT_TRUE(joint.limits && joint.mechanical_limits && joint.effort);
   EXPECT_DOUBLE_EQ((*joint.limits)[0], -kPi / 4);
   EXPECT_DOUBLE_EQ((*joint.limits)[1], kPi / 4);
