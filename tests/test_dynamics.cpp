@@ -158,10 +158,13 @@ TEST(CoriolisTest, ProductWithVectorEqualsMatrixTimesVector) {
   }
 }
 
-// Central differences of tau, a reference only: the runtime's derivatives are exact sweeps.
+// Central differences of tau, a reference only: the runtime's derivatives are exact sweeps. The
+// step is near eps^(1/3) (6e-6), where the difference's rounding error (~ eps |tau| / h) and its
+// truncation error (~ h^2 times tau's third derivative) balance; at 1e-6 rounding alone reached
+// 1.2e-6 on the 30-link chain in a clang -O1 build.
 TEST(DerivativesTest, InverseDynamicsDerivativesMatchFiniteDifferences) {
   std::mt19937 rng(6);
-  const double h = 1e-6;
+  const double h = 6e-6;
   for (const Case& c : all_cases()) {
     const Model model = build_model(c.model);
     Data data(model), probe(model);
