@@ -70,9 +70,12 @@ void add_control_dt_option(CLI::App& app, ScenarioOptions& o, const ScenarioDefa
 }
 
 void add_gain_options(CLI::App& app, ScenarioOptions& o) {
-  app.add_option("--bandwidth", o.bandwidth, "Closed-loop bandwidth (rad/s) from which the "
-                                             "default gains come")
-      ->capture_default_str();
+  o.bandwidth_option =
+      app.add_option("--bandwidth", o.bandwidth,
+                     "Closed-loop bandwidth (rad/s) from which the default gains come. Unset: "
+                     "with the EKF (sensor preset) and noise, the largest bandwidth up to 20 "
+                     "whose predicted torque noise (4 sigma) takes at most half of each joint's "
+                     "effort margin; 20 otherwise. Given: used as it is");
   app.add_option("--damping", o.damping, "Damping ratio of the default gains")
       ->capture_default_str();
   app.add_option("--kp", o.kp, "Proportional gain: k, n diagonal values or n*n values")
@@ -123,6 +126,7 @@ void apply_controller_options(const ScenarioOptions& o, const ResolvedModel& mod
   if (!(o.bandwidth > 0.0)) throw UsageError("--bandwidth must be positive");
   if (!(o.damping > 0.0)) throw UsageError("--damping must be positive");
   s.bandwidth = o.bandwidth;
+  s.noise_aware_bandwidth = o.bandwidth_option && o.bandwidth_option->count() == 0;
   s.damping = o.damping;
   if (!o.kp.empty()) s.Kp = parse_gain("--kp", o.kp, n);
   if (!o.kd.empty()) s.Kd = parse_gain("--kd", o.kd, n);

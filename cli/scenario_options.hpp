@@ -19,6 +19,7 @@ struct ScenarioOptions {
   double control_dt = 1e-3;
   CLI::Option* control_dt_option = nullptr;
   double bandwidth = 20.0, damping = 1.0;
+  CLI::Option* bandwidth_option = nullptr;   // unset: the noise-aware rule, bandwidth its ceiling
   std::string kp, kd, ki;
   bool no_anti_windup = false, no_limits = false, no_effort_limits = false;
   std::string ekf_q, ekf_r, ekf_preset = "sensor";

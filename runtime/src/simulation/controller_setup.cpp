@@ -1,7 +1,9 @@
 // The parts of controller_setup that do not depend on the controller's model type.
 #include "mbgen/simulation/controller_setup.hpp"
 
+#include "mbgen/control/noise_bandwidth.hpp"
 #include "mbgen/plant/joint_limits.hpp"
+#include "mbgen/simulation/feasibility.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,7 +16,15 @@ namespace detail {
 
 namespace {
 
-
+// Does the noise-aware rule apply? Its loop is the EKF's with the sensor preset's Q and R and
+// default_gains' gains: given gains or covariance matrices are another loop.
+bool noise_rule_applies(const Scenario& s) {
+  return s.noise_aware_bandwidth && s.estimator == control::kEkfEstimator &&
+         s.ekf_preset == EkfPreset::Sensor && s.noise_variance > 0.0 &&
+         control::noise_bandwidth_covers(s.controller) && s.Kp.size() == 0 &&
+         s.Kd.size() == 0 && s.Ki.size() == 0 && s.ekf_Q.size() == 0 && s.ekf_R.size() == 0 &&
+         s.ekf_W.size() == 0 && s.ekf_V.size() == 0;
+}
 
 // The scenario's matrix, checked for its size, or `fallback`.
 Matrix given_or(const Matrix& given, int size, const char* what, const Matrix& fallback) {
@@ -41,15 +51,37 @@ void join_coupled(const Matrix& m, int n, std::vector<int>& component) {
 
 }  // namespace
 
+double design_bandwidth(const ResolvedModel& model, const Setup& setup, const Scenario& scenario,
+                        const double* M_s, const double* gravity_stiffness) {
+  if (!noise_rule_applies(scenario)) return scenario.bandwidth;
+  const int n = setup.n;
+  const Feasibility f = check_feasibility(model, scenario);
+  std::vector<double> margin(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i)
+    margin[static_cast<std::size_t>(i)] = f.effort(i) - f.required_torque(i);
+  control::NoiseBandwidthInput in;
+  in.M = M_s;
+  in.gravity_stiffness =
+      control::law_adds_gravity(scenario.controller) ? gravity_stiffness : nullptr;
+  in.strategy = scenario.controller;
+  in.damping = scenario.damping;
+  in.noise_variance = scenario.noise_variance;
+  in.h = scenario.control_dt;
+  in.ekf_bandwidth = scenario.ekf_bandwidth;
+  in.n = n;
+  in.margin = margin.data();
+  return control::noise_aware_bandwidth(in, scenario.bandwidth);
+}
+
 void setup_limits_and_ekf(const ResolvedModel& model, const Setup& setup,
                           const Scenario& scenario, ControllerSetup& c) {
   const int n = setup.n;
   c.lower = setup.lower;
   c.upper = setup.upper;
   c.effort = setup.effort;
-  const double bandwidth = control::ekf_bandwidth(scenario.ekf_bandwidth, scenario.bandwidth);
+  c.ekf_bandwidth = control::ekf_bandwidth(scenario.ekf_bandwidth, c.bandwidth);
   const EkfCovariances d = ekf_covariances(scenario.ekf_preset, n, scenario.noise_variance,
-                                           bandwidth, scenario.control_dt);
+                                           c.ekf_bandwidth, scenario.control_dt);
   const Matrix W = given_or(scenario.ekf_W, 2 * n, "the EKF's W", Matrix::Identity(2 * n, 2 * n));
   const Matrix V = given_or(scenario.ekf_V, n, "the EKF's V", Matrix::Identity(n, n));
   c.Q = W * given_or(scenario.ekf_Q, 2 * n, "the EKF's Q", d.Q) * W.transpose();

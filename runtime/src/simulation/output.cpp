@@ -214,10 +214,12 @@ std::string json_reconfigurations(const Metrics& m, const SimulationResult& r) {
     const ReconfigurationMetric& rm = m.reconfigurations[e];
     out += fmt::format(
         "{}\n    {{ \"t\": {}, \"from\": {}, \"to\": {}, \"model\": {}, \"dof_before\": {}, "
-        "\"dof_after\": {}, \"persisting\": {}, \"torque_step\": {}, \"recovery_time\": {} }}",
+        "\"dof_after\": {}, \"persisting\": {}, \"torque_step\": {}, \"recovery_time\": {}, "
+        "\"bandwidth\": {}, \"ekf_bandwidth\": {} }}",
         e ? "," : "", json_double(rec.t), json_string(rec.from), json_string(rec.to),
         json_string(rec.model), rec.dof_before, rec.dof_after, json_strings(rm.persisting),
-        json_array(rm.torque_step), rm.recovery_time ? json_double(*rm.recovery_time) : "null");
+        json_array(rm.torque_step), rm.recovery_time ? json_double(*rm.recovery_time) : "null",
+        json_double(rec.bandwidth), json_double(rec.ekf_bandwidth));
   }
   return out + "\n  ],\n";
 }
@@ -247,6 +249,9 @@ std::string json_summary(const Metrics& m, const Scenario& s, const SimulationRe
   if (!r.reconfigurations.empty()) out += json_reconfigurations(m, r);
   out += fmt::format("  \"required_torque\": {},\n", json_array(r.feasibility.required_torque));
   out += fmt::format("  \"feasible\": {},\n", r.feasibility.feasible ? "true" : "false");
+  out += fmt::format("  \"bandwidth\": {},\n", json_double(r.bandwidth));
+  if (s.estimator == control::kEkfEstimator)
+    out += fmt::format("  \"ekf_bandwidth\": {},\n", json_double(r.ekf_bandwidth));
   out += fmt::format("  \"control_dt\": {},\n", json_double(s.control_dt));
   out += fmt::format("  \"trajectory\": {},\n",
                      json_string(s.trajectory ? s.trajectory->name() : ""));

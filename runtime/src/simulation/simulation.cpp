@@ -147,6 +147,8 @@ ReconfigurationRecord record_of(const Segment& before, const Segment& after, lon
   r.model = after.controller.kind;
   r.dof_before = before.model->nv();
   r.dof_after = after.model->nv();
+  r.bandwidth = after.config.bandwidth;
+  r.ekf_bandwidth = after.config.ekf_bandwidth;
   for (std::size_t i = 0; i < after.previous_index.size(); ++i)
     if (after.previous_index[i] >= 0) r.persisting.push_back(after.column[i]);
   return r;
@@ -243,6 +245,8 @@ SimulationResult simulate(const ResolvedModel& model,
   r.Ki = segment->config.Ki;
   r.K = segment->config.K;
   r.local = segment->config.local;
+  r.bandwidth = segment->config.bandwidth;
+  r.ekf_bandwidth = segment->config.ekf_bandwidth;
 
   const long rows = segment->setup.samples + 1;
   allocate(r, rows, columns);

@@ -148,6 +148,23 @@ void local_law(int n, const T* K, const T* u_s, const T* q, const T* qd, const T
 
 // ---- Default gains from the model. -----------------------------------------------------------
 
+/// One joint's gains in acceleration units for bandwidth w and damping z (default_gains scales
+/// them by M(q_s) for the laws that output torque; computed torque takes them as they are):
+/// computed torque, PD, PD + gravity, augmented PD: kp = w^2, kd = 2 z w, ki = 0; PID: kp = 3 w^2,
+/// kd = 3 w, ki = w^3. Open loop and local stabilization: 0.
+template <typename T>
+void acceleration_gains(StrategyKind kind, T w, T z, T* kp, T* kd, T* ki) {
+  *kp = *kd = *ki = T(0);
+  if (kind == kOpenLoop || kind == kLocal) return;
+  *kp = w * w;
+  *kd = 2 * z * w;
+  if (kind == kPid) {
+    *kp = 3 * w * w;
+    *kd = 3 * w;
+    *ki = w * w * w;
+  }
+}
+
 /// Gains from a requested closed-loop bandwidth w (rad/s) and damping z, at the operating point
 /// q_s (docs/control.md):
 /// - computed torque (the error dynamics are e'' + Kd e' + Kp e = 0): Kp = w^2 I, Kd = 2 z w I;
@@ -162,21 +179,17 @@ void default_gains(const Model& model, StrategyKind kind, const T* q_s, T w, T z
                    Gains<T, MaxDof>& gains, T* M_work) {
   const int n = model.nv();
   gains.resize(n);
+  T kp, kd, ki;
+  acceleration_gains(kind, w, z, &kp, &kd, &ki);
   if (kind == kComputedTorque) {
     for (int i = 0; i < n; ++i) {
-      gains.Kp(i, i) = w * w;
-      gains.Kd(i, i) = 2 * z * w;
+      gains.Kp(i, i) = kp;
+      gains.Kd(i, i) = kd;
     }
     return;
   }
   if (kind == kOpenLoop || kind == kLocal) return;
   model.mass_matrix(q_s, M_work);
-  T kp = w * w, kd = 2 * z * w, ki = 0;
-  if (kind == kPid) {
-    kp = 3 * w * w;
-    kd = 3 * w;
-    ki = w * w * w;
-  }
   for (int i = 0; i < n * n; ++i) {
     gains.Kp[i] = kp * M_work[i];
     gains.Kd[i] = kd * M_work[i];

@@ -26,6 +26,9 @@ struct ControllerSetup {
   control::StrategyKind strategy = control::kComputedTorque;
   control::EstimatorKind estimator = control::kNoEstimator;
   double h = 1e-3;                          // sample time (s)
+  // The default gains' bandwidth (the scenario's, or the noise-aware rule's choice) and the
+  // EKF's (rad/s), both as designed: the JSON's `bandwidth` and `ekf_bandwidth`.
+  double bandwidth = 20.0, ekf_bandwidth = 15.0;
   Eigen::VectorXd lower, upper, effort;     // +-HUGE_VAL for none
   bool anti_windup = true;
   Eigen::MatrixXd Kp, Kd, Ki;               // n x n
@@ -68,6 +71,30 @@ std::vector<int> topology_coupling(const ResolvedModel& model);
 
 namespace detail {
 // The parts of controller_setup that do not depend on the controller's model type.
+// The gains' bandwidth: the scenario's, or where the noise-aware rule applies (Scenario::
+// noise_aware_bandwidth) control::noise_aware_bandwidth's with M(q_s) and dN/dq(q_s) (n x n,
+// row-major) and the margins from the trajectory's feasibility.
+double design_bandwidth(const ResolvedModel& model, const Setup& setup, const Scenario& scenario,
+                        const double* M_s, const double* gravity_stiffness);
+// dN/dq at q (n x n, row-major) by central differences of the model's gravity.
+template <typename ControllerModel>
+std::vector<double> gravity_stiffness(const ControllerModel& model, const Eigen::VectorXd& q) {
+  const int n = static_cast<int>(q.size());
+  const double step = 1e-6;
+  std::vector<double> G(static_cast<std::size_t>(n) * n), plus(n), minus(n);
+  Eigen::VectorXd x = q;
+  for (int j = 0; j < n; ++j) {
+    x(j) = q(j) + step;
+    model.gravity(x.data(), plus.data());
+    x(j) = q(j) - step;
+    model.gravity(x.data(), minus.data());
+    x(j) = q(j);
+    for (int i = 0; i < n; ++i)
+      G[static_cast<std::size_t>(i * n + j)] = (plus[i] - minus[i]) / (2 * step);
+  }
+  return G;
+}
+// Reads c.bandwidth (the filter's bandwidth follows it unless the scenario gives one).
 void setup_limits_and_ekf(const ResolvedModel& model, const Setup& setup,
                           const Scenario& scenario, ControllerSetup& c);
 void override_gains(const Scenario& scenario, ControllerSetup& c);
@@ -94,12 +121,15 @@ ControllerSetup controller_setup(const ResolvedModel& model,
   c.estimator = scenario.estimator;
   c.h = scenario.control_dt;
   c.anti_windup = scenario.anti_windup;
+  const Eigen::VectorXd q_s = scenario.trajectory->operating_point();
+  std::vector<double> work(static_cast<std::size_t>(n) * n);
+  controller_model.mass_matrix(q_s.data(), work.data());
+  c.bandwidth = detail::design_bandwidth(model, setup, scenario, work.data(),
+                                         detail::gravity_stiffness(controller_model, q_s).data());
   detail::setup_limits_and_ekf(model, setup, scenario, c);
   detail::plant_initial_state(setup, scenario, c.q0, c.qd0);
-  const Eigen::VectorXd q_s = scenario.trajectory->operating_point();
   auto gains = std::make_unique<control::Gains<double, kMaxDof>>();
-  std::vector<double> work(static_cast<std::size_t>(n) * n);
-  control::default_gains(controller_model, c.strategy, q_s.data(), scenario.bandwidth,
+  control::default_gains(controller_model, c.strategy, q_s.data(), c.bandwidth,
                          scenario.damping, *gains, work.data());
   c.Kp = Eigen::Map<const RowMajor>(gains->Kp.data(), n, n);
   c.Kd = Eigen::Map<const RowMajor>(gains->Kd.data(), n, n);
@@ -108,7 +138,7 @@ ControllerSetup controller_setup(const ResolvedModel& model,
   c.K = Eigen::MatrixXd::Zero(n, 2 * n);
   c.u_s = Eigen::VectorXd::Zero(n);
   if (c.strategy == control::kLocal) {
-    c.local = design_local_stabilization(controller_model, q_s, scenario.bandwidth,
+    c.local = design_local_stabilization(controller_model, q_s, c.bandwidth,
                                          scenario.damping);
     if (!c.local->ok())
       throw ScenarioError("local stabilization at the operating point failed: " +

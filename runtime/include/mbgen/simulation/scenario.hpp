@@ -76,6 +76,12 @@ struct Scenario {
   // Gains from the model (control/strategies.hpp default_gains) unless given (n x n each).
   double bandwidth = 20.0;     // rad/s
   double damping = 1.0;
+  // With noise_aware_bandwidth, `bandwidth` is the ceiling and the design takes the largest
+  // bandwidth up to it whose predicted torque noise keeps within each joint's effort margin
+  // (control/noise_bandwidth.hpp), where that rule applies: the EKF with the sensor preset,
+  // noise, a law it covers, and neither gains nor covariance matrices given. `mbgen simulate`
+  // and `mbgen firmware` set it unless --bandwidth is given.
+  bool noise_aware_bandwidth = false;
   Eigen::MatrixXd Kp, Kd, Ki;
   bool anti_windup = true;
   // The EKF's covariances: from the preset (and for `Sensor` the noise variance and the

@@ -42,6 +42,7 @@ struct ReconfigurationRecord {
   std::string from, to;    // topology names
   std::string model;       // the controller's model from then on: "numeric" or "generated"
   int dof_before = 0, dof_after = 0;
+  double bandwidth = 0.0, ekf_bandwidth = 0.0;   // rad/s: the new topology's design
   std::vector<int> persisting;   // the columns of the joints that persist, in the new order
 };
 
@@ -54,6 +55,7 @@ struct SimulationResult {
   Eigen::MatrixXd q_des, qd_des, q, qd, y, q_est, qd_est, tau;
   Eigen::VectorXd lower, upper, effort;                     // limits used (+-inf for none)
   Eigen::MatrixXd Kp, Kd, Ki, K;                            // gains used (the first topology's)
+  double bandwidth = 0.0, ekf_bandwidth = 0.0;   // rad/s: their design (ControllerSetup's)
   std::optional<LocalDesign> local;                         // local stabilization's design
   std::vector<Disturbance> disturbances_applied;            // with t the sample time
   std::vector<ReconfigurationRecord> reconfigurations;
