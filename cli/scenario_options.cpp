@@ -94,7 +94,7 @@ void add_gain_options(CLI::App& app, ScenarioOptions& o) {
       ->capture_default_str();
   app.add_option("--ekf-bandwidth", o.ekf_bandwidth,
                  "The EKF's bandwidth (rad/s) from which the sensor preset's Q comes; default "
-                 "0.75 x --bandwidth")
+                 "the gains' bandwidth (--bandwidth, or the noise-aware one without it)")
       ->type_name("W");
   app.add_option("--ekf-q", o.ekf_q, "The EKF's process noise (and P0) instead of the preset's: "
                                      "angle,velocity variances per sample")

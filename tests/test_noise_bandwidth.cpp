@@ -113,7 +113,7 @@ double impulse_response_variance(const control::LoopGains& g, const double* K, d
 
 TEST(NoiseBandwidthTest, LoopNoiseIsTheStepByStepLoopsImpulseResponse) {
   const double h = 1e-3, r = 3e-4, w = 12.0;
-  const control::PresetEntries e = control::preset_entries(false, r, 0.75 * w, h);
+  const control::PresetEntries e = control::preset_entries(false, r, control::ekf_bandwidth(0.0, w), h);
   const double Q[4] = {e.angle, 0.0, 0.0, e.velocity};
   double K[2];
   ASSERT_TRUE(control::steady_state_kalman_gain(Q, r, h, K));
@@ -134,7 +134,8 @@ Eigen::VectorXd torque_noise(const ResolvedModel& model, sim::Scenario s) {
   const sim::SimulationResult noisy = sim::simulate(model, numeric, s);
   const int n = model.nv();
   const sim::EkfCovariances c = sim::ekf_covariances(
-      sim::EkfPreset::Sensor, n, s.noise_variance, 0.75 * s.bandwidth, s.control_dt);
+      sim::EkfPreset::Sensor, n, s.noise_variance, control::ekf_bandwidth(0.0, s.bandwidth),
+      s.control_dt);
   s.ekf_Q = c.Q;
   s.ekf_R = c.R;
   s.noise_variance = 0.0;

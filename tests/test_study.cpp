@@ -319,16 +319,22 @@ std::shared_ptr<sim::Trajectory> default_trajectory(const ResolvedModel& model,
                         : sim::sine_trajectory(model.nv(), d.amplitude, d.frequency, d.phase);
 }
 
-// The main job's scenario (the quadruped's gait, scripts/run.sh) and the snake's default sine:
-// computed torque with the EKF at its defaults (the sensor preset), the original noise, 4 s.
+// The main job's scenario (the quadruped's gait, scripts/run.sh), the snake's default sine and
+// the six-module snake's (examples/reconfiguration/snake6.json, whose base joint saturated at
+// 20 rad/s): computed torque with the EKF at its defaults (the sensor preset, the noise-aware
+// bandwidth as `mbgen simulate` sets it without --bandwidth), the original noise, 4 s.
 TEST(DefaultScenariosTest, OrganismsFollowTheirTrajectoriesWithinTheActuators) {
-  for (const auto& [file, trajectory] : {std::pair<const char*, const char*>{"quadruped.json", "gait"},
-                                         {"snake5.json", "sine"}}) {
-    const ResolvedModel model = load_model_file(example(file));
+  const std::string snake6 = std::string(MBGEN_SOURCE_DIR) + "/examples/reconfiguration/snake6.json";
+  for (const auto& [file, trajectory] :
+       {std::pair<std::string, const char*>{example("quadruped.json"), "gait"},
+        {example("snake5.json"), "sine"},
+        {snake6, "sine"}}) {
+    const ResolvedModel model = load_model_file(file);
     sim::Scenario s = scenario(control::kComputedTorque, default_trajectory(model, trajectory),
                                control::kEkfEstimator);
     s.noise_variance = 3e-4;
     s.duration = 4.0;
+    s.noise_aware_bandwidth = true;
     const sim::SimulationResult r = sim::simulate(model, s);
     ASSERT_FALSE(r.diverged) << file;
     EXPECT_TRUE(r.feasibility.feasible) << file;
@@ -359,6 +365,27 @@ TEST(DefaultScenariosTest, PendulumRecoversFromTheStudysDisturbancesWithTheDefau
   EXPECT_EQ(r.q_est(0, 0), r.q(0, 0));
   EXPECT_EQ(r.qd_est(0, 1), r.qd(0, 1));
   EXPECT_NE(r.qd(0, 1), 0.0);   // the plant starts moving: (y, 0) would be wrong
+}
+
+// Issue 12's criterion: the same with the sensors' noise (variance 3e-4) and seeds 1 to 5,
+// where the noise-aware rule keeps 20 rad/s (the pendulum's margins are wide) and the filter's
+// bandwidth, kEkfBandwidthRatio = 1 times it, follows the disturbances' jumps: each recovers
+// within 0.45 s (at 0.75 x, joint 0 took 0.60 s with seed 1; docs/control.md).
+TEST(DefaultScenariosTest, PendulumRecoversFromTheStudysDisturbancesWithNoise) {
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    sim::Scenario s = scenario(control::kComputedTorque, sine(), control::kEkfEstimator);
+    s.disturbances = kDisturbances;
+    s.noise_variance = 3e-4;
+    s.seed = seed;
+    s.noise_aware_bandwidth = true;
+    const sim::SimulationResult r = sim::simulate(pendulum(), s);
+    const sim::Metrics m = sim::compute_metrics(r, s);
+    ASSERT_EQ(m.disturbances.size(), 2u);
+    for (const sim::DisturbanceMetric& d : m.disturbances) {
+      ASSERT_TRUE(d.recovery_time.has_value()) << "seed " << seed;
+      EXPECT_LT(*d.recovery_time, 0.45) << "seed " << seed << ", joint " << d.disturbance.joint;
+    }
+  }
 }
 
 // The torque a trajectory needs against a single module's hand-derived inertia: one backbone

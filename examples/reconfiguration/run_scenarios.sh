@@ -12,6 +12,7 @@
 #   undocks, a topology the firmware was not built with: "model": "numeric";
 # - chain_branch: a 4-module chain docks a 2-module branch at a side dock at t = 1 s (a T, not
 #   in the firmware: numeric) and undocks it at t = 2.5 s (the chain again: generated).
+# No --bandwidth: each topology's gains take the noise-aware bandwidth (docs/control.md).
 # The mbgen binary is $MBGEN, else build/cli/mbgen, else mbgen on PATH. Needs gnuplot.
 set -euo pipefail
 
@@ -30,8 +31,8 @@ run() {
   echo "$out/$name.json"
 }
 
-run snake_docks "$root/examples/topologies/snake5.json" --trajectory sine --bandwidth 12 \
-  --duration 3 --also "$here/snake6.json" --reconfigure "1:$here/snake6.json"
+run snake_docks "$root/examples/topologies/snake5.json" --trajectory sine --duration 3 \
+  --also "$here/snake6.json" --reconfigure "1:$here/snake6.json"
 run quadruped_loses_leg "$root/examples/topologies/quadruped.json" --trajectory gait \
   --duration 3 --reconfigure "1:$here/quadruped_three_legs.json"
 run chain_branch "$here/chain4.json" --trajectory sine --duration 3.5 \

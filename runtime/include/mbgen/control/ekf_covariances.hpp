@@ -6,8 +6,11 @@
 namespace mbgen {
 namespace control {
 
-/// The filter's bandwidth, as a multiple of the control bandwidth, when none is given.
-const double kEkfBandwidthRatio = 0.75;
+/// The filter's bandwidth, as a multiple of the control bandwidth, when none is given. 1, not
+/// the former 0.75: with the noise-aware bandwidth (noise_bandwidth.hpp) bounding the torque
+/// noise, the faster filter recovers from the double pendulum's disturbances within 0.45 s with
+/// every seed without saturating the snakes (docs/control.md, "The noise-aware bandwidth").
+const double kEkfBandwidthRatio = 1.0;
 /// R when the sensor model has no noise (rad^2): the filter needs a positive variance.
 const double kMinSensorVariance = 1e-8;
 

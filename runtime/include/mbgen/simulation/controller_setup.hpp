@@ -28,7 +28,7 @@ struct ControllerSetup {
   double h = 1e-3;                          // sample time (s)
   // The default gains' bandwidth (the scenario's, or the noise-aware rule's choice) and the
   // EKF's (rad/s), both as designed: the JSON's `bandwidth` and `ekf_bandwidth`.
-  double bandwidth = 20.0, ekf_bandwidth = 15.0;
+  double bandwidth = 20.0, ekf_bandwidth = 20.0;
   Eigen::VectorXd lower, upper, effort;     // +-HUGE_VAL for none
   bool anti_windup = true;
   Eigen::MatrixXd Kp, Kd, Ki;               // n x n
