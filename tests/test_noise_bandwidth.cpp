@@ -8,11 +8,14 @@
 #include "mbgen/simulation/controller_setup.hpp"
 #include "mbgen/simulation/simulation.hpp"
 #include "mbgen/simulation/trajectory.hpp"
+#include "mbgen/support/process.hpp"
 #include "mbgen/topology/model_io.hpp"
+#include "support/process.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -272,6 +275,55 @@ TEST(NoiseBandwidthTest, TheRuleKeepsTheGivenBandwidthWhereItDoesNotApply) {
   EXPECT_EQ(bandwidth_with([](sim::Scenario& s) { s.effort_limits = false; }), 20.0);
   // PD's loop is the same double integrator at the operating point: the same choice.
   EXPECT_EQ(bandwidth_with([](sim::Scenario& s) { s.controller = control::kPd; }), chosen);
+}
+
+// A module applies the same rule after a reconfiguration: the header builds as firmware does
+// (C++11, no exceptions, no RTTI, warnings as errors, no library but libm) and gives the host's
+// bandwidth for snake6's base-joint numbers.
+TEST(NoiseBandwidthTest, TheRuleBuildsFreestandingAndAgreesWithTheHost) {
+  if (find_program("c++").empty()) GTEST_SKIP() << "no c++";
+  testing::TempDir dir("noise_bandwidth");
+  testing::write_text(dir / "main.cpp", R"(#include "mbgen/control/noise_bandwidth.hpp"
+#include <stdio.h>
+int main() {
+  const double M[1] = {0.05}, margin[1] = {1.0};
+  mbgen::control::NoiseBandwidthInput in;
+  in.strategy = mbgen::control::kComputedTorque;
+  in.damping = 1.0;
+  in.noise_variance = 3e-4;
+  in.h = 1e-3;
+  in.ekf_bandwidth = 0.0;
+  in.n = 1;
+  in.M = M;
+  in.gravity_stiffness = 0;
+  in.margin = margin;
+  printf("%.17g\n", mbgen::control::noise_aware_bandwidth(in, 20.0));
+  return 0;
+}
+)");
+  const testing::RunOptions in_dir = {dir.path(), {}, {}};
+  testing::RunResult r = testing::run_program(
+      {"c++", "-std=c++11", "-O1", "-fno-exceptions", "-fno-rtti", "-Wall", "-Wextra", "-Werror",
+       "-I" + std::string(MBGEN_SOURCE_DIR) + "/runtime/include", "main.cpp", "-lm", "-o",
+       "rule"},
+      in_dir);
+  ASSERT_EQ(r.code, 0) << testing::describe(r);
+  r = testing::run_program({(dir / "rule").string()}, in_dir);
+  ASSERT_EQ(r.code, 0) << testing::describe(r);
+  const double M[1] = {0.05}, margin[1] = {1.0};
+  control::NoiseBandwidthInput in = {};
+  in.strategy = control::kComputedTorque;
+  in.damping = 1.0;
+  in.noise_variance = 3e-4;
+  in.h = 1e-3;
+  in.n = 1;
+  in.M = M;
+  in.margin = margin;
+  const double host = control::noise_aware_bandwidth(in, 20.0);
+  EXPECT_LT(host, 20.0);   // the rule binds for these numbers
+  double firmware = 0.0;
+  std::istringstream(r.out) >> firmware;
+  EXPECT_NEAR(firmware, host, 1e-9 * host);
 }
 
 }  // namespace

@@ -147,8 +147,9 @@ struct LoopGains {
 };
 
 /// The steady state of one joint's loop under the sensor noise: the plant a double
-/// integrator (computed torque makes it one exactly; PD and PID with gains w^2 M(q_s)... make it
-/// one at the operating point), the EKF's prediction with the applied u and its correction with
+/// integrator (computed torque makes it one exactly; PD, PD + gravity, augmented PD and PID,
+/// whose default gains are scaled by M(q_s), make it one at the operating point), the EKF's
+/// prediction with the applied u and its correction with
 /// gain K, the law on the estimate, all at sample time h; the noise of variance r.
 struct LoopNoise {
   double sigma_u;       // the commanded acceleration's standard deviation (rad/s^2)
