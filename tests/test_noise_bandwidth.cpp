@@ -279,14 +279,14 @@ TEST(NoiseBandwidthTest, TheRuleKeepsTheGivenBandwidthWhereItDoesNotApply) {
 
 // A module applies the same rule after a reconfiguration: the header builds as firmware does
 // (C++11, no exceptions, no RTTI, warnings as errors, no library but libm) and gives the host's
-// bandwidth for snake6's base-joint numbers.
+// bandwidth for one joint's numbers where the rule binds.
 TEST(NoiseBandwidthTest, TheRuleBuildsFreestandingAndAgreesWithTheHost) {
   if (find_program("c++").empty()) GTEST_SKIP() << "no c++";
   testing::TempDir dir("noise_bandwidth");
   testing::write_text(dir / "main.cpp", R"(#include "mbgen/control/noise_bandwidth.hpp"
 #include <stdio.h>
 int main() {
-  const double M[1] = {0.05}, margin[1] = {1.0};
+  const double M[1] = {0.2}, margin[1] = {1.0};
   mbgen::control::NoiseBandwidthInput in;
   in.strategy = mbgen::control::kComputedTorque;
   in.damping = 1.0;
@@ -310,7 +310,7 @@ int main() {
   ASSERT_EQ(r.code, 0) << testing::describe(r);
   r = testing::run_program({(dir / "rule").string()}, in_dir);
   ASSERT_EQ(r.code, 0) << testing::describe(r);
-  const double M[1] = {0.05}, margin[1] = {1.0};
+  const double M[1] = {0.2}, margin[1] = {1.0};
   control::NoiseBandwidthInput in = {};
   in.strategy = control::kComputedTorque;
   in.damping = 1.0;
@@ -320,7 +320,8 @@ int main() {
   in.M = M;
   in.margin = margin;
   const double host = control::noise_aware_bandwidth(in, 20.0);
-  EXPECT_LT(host, 20.0);   // the rule binds for these numbers
+  EXPECT_LT(host, 20.0);   // the rule binds for these numbers, above its floor
+  EXPECT_GT(host, control::kNoiseBandwidthFloorRatio * 20.0);
   double firmware = 0.0;
   std::istringstream(r.out) >> firmware;
   EXPECT_NEAR(firmware, host, 1e-9 * host);
