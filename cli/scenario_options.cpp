@@ -73,9 +73,10 @@ void add_gain_options(CLI::App& app, ScenarioOptions& o) {
   o.bandwidth_option =
       app.add_option("--bandwidth", o.bandwidth,
                      "Closed-loop bandwidth (rad/s) from which the default gains come. Unset: "
-                     "with the EKF (sensor preset) and noise, the largest bandwidth up to 20 "
-                     "whose predicted torque noise (4 sigma) takes at most half of each joint's "
-                     "effort margin; 20 otherwise. Given: used as it is");
+                     "with the EKF (sensor preset), noise and no gains or covariances given, the "
+                     "largest bandwidth up to 20 whose predicted torque noise (4 sigma) takes at "
+                     "most half of each joint's effort margin (docs/control.md); 20 otherwise. "
+                     "Given: used as it is");
   app.add_option("--damping", o.damping, "Damping ratio of the default gains")
       ->capture_default_str();
   app.add_option("--kp", o.kp, "Proportional gain: k, n diagonal values or n*n values")
