@@ -396,7 +396,9 @@ std::string reconfiguration_obstacle(const FirmwareOptions& options) {
 
 // The pattern of the trajectory (control::PatternShape) and the design settings of every shape
 // (control::DesignSettings), the folder's own descriptor: what mbgen_fw_reconfigure starts from.
-std::string config_reconfiguration(const FirmwareOptions& options) {
+// The bandwidths are the folder's design's (`c`: the noise-aware rule's choice where it ran),
+// kept for every later shape as the simulator keeps them (docs/reconfiguration.md).
+std::string config_reconfiguration(const FirmwareOptions& options, const sim::ControllerSetup& c) {
   const sim::Scenario& s = options.scenario;
   const std::string obstacle = reconfiguration_obstacle(options);
   std::string out = "\n// Reconfiguration (docs/reconfiguration.md): whether the controller can be "
@@ -417,9 +419,9 @@ std::string config_reconfiguration(const FirmwareOptions& options) {
       "time,\n// joint limits, effort limits\n"
       "static const mbgen::control::DesignSettings kDesign = {{\n    mbgen::control::{}, {}, {}, "
       "{}, {},\n    {}, {}, {}, {}}};\n",
-      strategy->identifier, number(s.bandwidth), number(s.damping),
+      strategy->identifier, number(c.bandwidth), number(s.damping),
       s.ekf_preset == sim::EkfPreset::Original ? "true" : "false", number(s.noise_variance),
-      number(control::ekf_bandwidth(s.ekf_bandwidth, s.bandwidth)), number(s.control_dt),
+      number(c.ekf_bandwidth), number(s.control_dt),
       s.joint_limits ? "true" : "false", s.effort_limits ? "true" : "false");
   out += "// The folder's own topology descriptor (docs/descriptor.md).\n";
   out += fmt::format("static const unsigned kDescriptorSize = {};\n", options.descriptor.size());
@@ -630,7 +632,7 @@ std::string firmware_config(const ResolvedModel& model, const FirmwareOptions& o
          config_modules(model, modules, c.n) + config_numbers(c) +
          ekf_config(c, options.scenario) +
          config_trajectory(table, options.scenario.trajectory->name()) +
-         config_reconfiguration(options) + "\n}  // namespace mbgen_config\n\n#endif  // MBGEN_CONFIG_HPP\n";
+         config_reconfiguration(options, c) + "\n}  // namespace mbgen_config\n\n#endif  // MBGEN_CONFIG_HPP\n";
 }
 
 FirmwareSources generate_firmware(const ResolvedModel& model, const FirmwareOptions& options) {

@@ -71,6 +71,11 @@ Segment next_segment(const Segment& previous, const ReconfigurationEvent& event,
   s.previous_index = previous_joint_indices(*previous.model, *s.model);
   s.scenario = base;
   s.scenario.disturbances.clear();
+  // The run's bandwidths carry over: the module re-derives the gains at them and cannot rerun
+  // the noise-aware rule, which needs the new shape's required torque (docs/reconfiguration.md).
+  s.scenario.noise_aware_bandwidth = false;
+  s.scenario.bandwidth = previous.config.bandwidth;
+  s.scenario.ekf_bandwidth = previous.config.ekf_bandwidth;
   s.scenario.trajectory = reshape_trajectory(*previous.scenario.trajectory, *s.model,
                                              s.previous_index, event.t);
   s.setup = detail::prepare(*s.model, s.scenario);
