@@ -456,6 +456,19 @@ class FirmwareSwitch : public ::testing::TestWithParam<std::string> {
     EXPECT_FALSE(fs::exists(csv));
   }
 
+  // Scenario s's host build (of `scalar`, "double" or "float") against `mbgen simulate`: at
+  // least `min_rows` samples each, and their largest differences; `host_csv` and `host_err` are
+  // the host's CSV and standard error.
+  static Gap host_against_simulate(const SwitchScenario& s, const fs::path& host,
+                                   const std::string& scalar, std::size_t min_rows,
+                                   TextCsv& host_csv, std::string& host_err) {
+    TextCsv sim_csv;
+    run_both(s, host, "-" + scalar, host_csv, sim_csv, host_err);
+    EXPECT_GT(host_csv.rows.size(), min_rows);
+    if (host_csv.rows.size() <= min_rows) return {1e300, 1e300};
+    return compare_runs(host_csv, sim_csv);
+  }
+
   static std::unique_ptr<TempDir> tmp_;
 };
 std::unique_ptr<TempDir> FirmwareSwitch::tmp_;
@@ -473,11 +486,10 @@ const SwitchScenario& scenario_named(const std::string& key) {
 TEST_P(FirmwareSwitch, DoubleHostRunMatchesSimulateAcrossTheEvents) {
   const SwitchScenario& s = scenario_named(GetParam());
   const fs::path host = build(s, "double");
-  TextCsv a, b;
+  TextCsv a;
   std::string err;
-  run_both(s, host, "-double", a, b, err);
-  ASSERT_GT(a.rows.size(), 2000u);
-  const Gap gap = compare_runs(a, b);
+  const Gap gap = host_against_simulate(s, host, "double", 2000, a, err);
+  ASSERT_FALSE(HasFailure());
   EXPECT_LE(gap.angle, 1e-9);
   EXPECT_LE(gap.rate, 1e-9);
   std::istringstream lines(err);
@@ -502,12 +514,9 @@ TEST_P(FirmwareSwitch, DoubleHostRunMatchesSimulateAcrossTheEvents) {
 // tolerances of test_firmware_host: 1e-4 rad, 1e-3 rad/s and N m) and is above double's.
 TEST_P(FirmwareSwitch, FloatHostRunMatchesSimulateToFloatPrecision) {
   const SwitchScenario& s = scenario_named(GetParam());
-  const fs::path host = build(s, "float");
-  TextCsv a, b;
+  TextCsv a;
   std::string err;
-  run_both(s, host, "-float", a, b, err);
-  ASSERT_GT(a.rows.size(), 2000u);
-  const Gap gap = compare_runs(a, b);
+  const Gap gap = host_against_simulate(s, build(s, "float"), "float", 2000, a, err);
   EXPECT_LE(gap.angle, 1e-4);
   EXPECT_LE(gap.rate, 1e-3);
   EXPECT_GT(gap.angle, 1e-9);   // it runs in float
@@ -521,12 +530,9 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, FirmwareSwitch,
 // shape through the firmware's rule as through the simulator's (one source), eased in.
 TEST_F(FirmwareSwitch, ALegThatDocksJoinsTheGaitAsInTheSimulator) {
   const SwitchScenario& s = scenario_named("leg_docks");
-  const fs::path host = build(s, "double");
-  TextCsv a, b;
+  TextCsv a;
   std::string err;
-  run_both(s, host, "-double", a, b, err);
-  ASSERT_GT(a.rows.size(), 1500u);
-  const Gap gap = compare_runs(a, b);
+  const Gap gap = host_against_simulate(s, build(s, "double"), "double", 1500, a, err);
   EXPECT_LE(gap.angle, 1e-9);
   EXPECT_LE(gap.rate, 1e-9);
   EXPECT_NE(err.find("12 joints, model numeric"), std::string::npos) << err;
