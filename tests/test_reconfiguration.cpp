@@ -3,6 +3,7 @@
 // trajectory against its pattern and central differences, the CLI's refusals, and the three
 // scenarios of examples/reconfiguration/ through `mbgen simulate`.
 #include "mbgen/control/control.hpp"
+#include "mbgen/control/reshape.hpp"
 #include "mbgen/dynamics/numeric_model.hpp"
 #include "mbgen/generator/compiled_model.hpp"
 #include "mbgen/simulation/simulation.hpp"
@@ -220,6 +221,49 @@ TEST(ReconfigurationTopologyTest, ChecksThatAShapeCanFollowAnother) {
   const std::vector<int> p =
       sim::previous_joint_indices(q, load("reconfiguration/quadruped_three_legs.json"));
   EXPECT_EQ(p, (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9}));
+}
+
+// control::organism_change on hand-made shapes: a base "b" with "c" on its front dock. Each
+// change below is one the rule must name, with the module it concerns.
+struct HandShape {
+  std::vector<control::Docking> docked;
+  double g[3] = {0.0, 0.0, -9.81};
+  int modules() const { return static_cast<int>(docked.size()); }
+  control::Docking module(int m) const { return docked[static_cast<std::size_t>(m)]; }
+  const double* gravity() const { return g; }
+};
+
+TEST(ReconfigurationTopologyTest, TheOrganismRuleNamesEachChangeAndItsModule) {
+  const control::Docking base = {"b", "", 0, -1, -1, 0.0, false};
+  const control::Docking c = {"c", "b", 0, 0, 1, 0.0, false};
+  const control::Docking d = {"d", "c", 1, 0, 1, 0.0, false};
+  const HandShape before{{base, c}};
+  const control::OrganismCheck grown = control::organism_change(before, HandShape{{base, c, d}});
+  EXPECT_EQ(grown.change, control::kSameOrganism);
+  EXPECT_EQ(grown.persisting, 2);   // d docked
+  EXPECT_EQ(control::organism_change(before, HandShape{{base}}).persisting, 1);   // c undocked
+  const control::Docking other_base = {"c", "", 0, -1, -1, 0.0, false};
+  EXPECT_EQ(control::organism_change(before, HandShape{{other_base}}).change, control::kOtherBase);
+  HandShape tilted{{base, c}};
+  tilted.g[0] = 1.0;
+  EXPECT_EQ(control::organism_change(before, tilted).change, control::kOtherGravity);
+  control::Docking changed = c;
+  changed.type = 1;
+  const control::OrganismCheck typed = control::organism_change(before, HandShape{{base, d, changed}});
+  EXPECT_EQ(typed.change, control::kOtherType);
+  EXPECT_EQ(typed.module, 2);
+  changed = c;
+  changed.dock = 2;
+  EXPECT_EQ(control::organism_change(before, HandShape{{base, changed}}).change,
+            control::kOtherDocking);
+  changed = c;
+  changed.rotation = 90.0;
+  EXPECT_EQ(control::organism_change(before, HandShape{{base, changed}}).change,
+            control::kOtherRotationOrLock);
+  changed = c;
+  changed.locked = true;
+  EXPECT_EQ(control::organism_change(before, HandShape{{base, changed}}).change,
+            control::kOtherRotationOrLock);
 }
 
 TEST(ReconfigurationPlantTest, PersistingJointsKeepTheirStateAndNewOnesArriveAtRest) {

@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -16,26 +17,56 @@ namespace mbgen::sim {
 
 namespace {
 
+// A resolved model as the organism rule reads it (control::organism_change): type and dock
+// names numbered by one table shared by the two shapes compared.
+class ModelShape {
+ public:
+  ModelShape(const ResolvedModel& model, std::vector<std::string>& names)
+      : model_(model), names_(names) {}
+  int modules() const { return static_cast<int>(model_.modules.size()); }
+  const double* gravity() const { return model_.gravity.data(); }
+  control::Docking module(int m) const {
+    const ModuleInfo& x = model_.modules[static_cast<std::size_t>(m)];
+    return {x.id.c_str(), x.parent.c_str(), number(x.type), number(x.parent_dock),
+            number(x.dock), x.rotation_deg, x.locked};
+  }
+
+ private:
+  int number(const std::string& name) const {
+    const auto at = std::find(names_.begin(), names_.end(), name);
+    if (at != names_.end()) return static_cast<int>(at - names_.begin());
+    names_.push_back(name);
+    return static_cast<int>(names_.size()) - 1;
+  }
+  const ResolvedModel& model_;
+  std::vector<std::string>& names_;
+};
+
+control::OrganismCheck organism_change(const ResolvedModel& from, const ResolvedModel& to) {
+  std::vector<std::string> names;
+  return control::organism_change(ModelShape(from, names), ModelShape(to, names));
+}
+
 const ModuleInfo* find_module(const ResolvedModel& model, const std::string& id) {
   for (const ModuleInfo& m : model.modules)
     if (m.id == id) return &m;
   return nullptr;
 }
 
-const ModuleInfo* base_module(const ResolvedModel& model) {
-  for (const ModuleInfo& m : model.modules)
-    if (m.parent.empty()) return &m;
-  return nullptr;
-}
-
-// Why module `a` of the earlier topology is not docked as `b` of the later one, or empty.
-std::string docking_difference(const ModuleInfo& a, const ModuleInfo& b) {
-  if (a.type != b.type) return fmt::format("is a {} before and a {} after", a.type, b.type);
-  if (a.parent != b.parent || a.parent_dock != b.parent_dock || a.dock != b.dock)
+// Why module `b` of the later topology is not docked as in the earlier one, in words.
+std::string docking_difference(control::OrganismChange change, const ModuleInfo& a,
+                               const ModuleInfo& b) {
+  if (change == control::kOtherType)
+    return fmt::format("is a {} before and a {} after", a.type, b.type);
+  if (change == control::kOtherDocking)
     return fmt::format("hangs from {}.{} by its {} dock before and from {}.{} by its {} dock "
                        "after", a.parent, a.parent_dock, a.dock, b.parent, b.parent_dock, b.dock);
-  if (a.rotation_deg != b.rotation_deg || a.locked != b.locked)
-    return "changes its rotation or lock";
+  return "changes its rotation or lock";
+}
+
+std::string base_id(const ResolvedModel& model) {
+  for (const ModuleInfo& m : model.modules)
+    if (m.parent.empty()) return m.id;
   return "";
 }
 
@@ -44,21 +75,18 @@ std::string docking_difference(const ModuleInfo& a, const ModuleInfo& b) {
 std::string reconfiguration_problem(const ResolvedModel& from, const ResolvedModel& to) {
   if (from.modules.empty() || to.modules.empty())
     return "a reconfiguration needs topology files (their module ids), not resolved models";
-  const ModuleInfo* base_from = base_module(from);
-  const ModuleInfo* base_to = base_module(to);
-  if (!base_from || !base_to || base_from->id != base_to->id)
-    return fmt::format("its base module is \"{}\", the organism's is \"{}\": a reconfiguration "
-                       "keeps the base", base_to ? base_to->id : "", base_from ? base_from->id : "");
-  if (!from.gravity.isApprox(to.gravity, 0.0)) return "its gravity differs";
-  for (const ModuleInfo& b : to.modules) {
-    const ModuleInfo* a = find_module(from, b.id);
-    if (!a) continue;
-    const std::string why = docking_difference(*a, b);
-    if (!why.empty())
-      return fmt::format("module \"{}\" {}: a reconfiguration docks and undocks modules, it "
-                         "does not move them", b.id, why);
+  const control::OrganismCheck check = organism_change(from, to);
+  switch (check.change) {
+    case control::kSameOrganism: return "";
+    case control::kOtherBase:
+      return fmt::format("its base module is \"{}\", the organism's is \"{}\": a "
+                         "reconfiguration keeps the base", base_id(to), base_id(from));
+    case control::kOtherGravity: return "its gravity differs";
+    default: break;
   }
-  return "";
+  const ModuleInfo& b = to.modules[static_cast<std::size_t>(check.module)];
+  return fmt::format("module \"{}\" {}: a reconfiguration docks and undocks modules, it does "
+                     "not move them", b.id, docking_difference(check.change, *find_module(from, b.id), b));
 }
 
 std::vector<int> previous_joint_indices(const ResolvedModel& from, const ResolvedModel& to) {
@@ -72,12 +100,11 @@ std::vector<int> previous_joint_indices(const ResolvedModel& from, const Resolve
 }
 
 bool same_topology(const ResolvedModel& a, const ResolvedModel& b) {
-  if (a.nv() != b.nv() || a.modules.size() != b.modules.size() || a.gravity != b.gravity)
+  if (a.nv() != b.nv() || a.modules.size() != b.modules.size()) return false;
+  const control::OrganismCheck check = organism_change(a, b);
+  if (check.change != control::kSameOrganism ||
+      check.persisting != static_cast<int>(b.modules.size()))
     return false;
-  for (const ModuleInfo& m : a.modules) {
-    const ModuleInfo* other = find_module(b, m.id);
-    if (!other || !docking_difference(m, *other).empty()) return false;
-  }
   // The same modules docked the same way resolve to the same joints, but the joint order (the
   // generated code's q) follows the file: the order must agree too.
   for (int i = 0; i < a.nv(); ++i)

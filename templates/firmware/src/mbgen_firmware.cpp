@@ -247,26 +247,25 @@ int read_shape(const unsigned char* bytes, unsigned size, Shape& s) {
   return 0;
 }
 
-// Whether `after` is `before` with modules docked or undocked: the same base and gravity, and
-// every module in both docked the same way (type, parent, docks, rotation, lock).
+// A descriptor as the organism rule reads it (control::organism_change).
+struct DescriptorShape {
+  const desc::Descriptor<kMaxModules>& d;
+  int modules() const { return d.module_count; }
+  const double* gravity() const { return d.gravity; }
+  ctl::Docking module(int m) const {
+    const desc::Module& x = d.modules[m];
+    const ctl::Docking docking = {x.id, x.parent >= 0 ? d.modules[x.parent].id : "", x.type,
+                                  x.parent_dock, x.dock, static_cast<double>(x.rotation),
+                                  x.locked};
+    return docking;
+  }
+};
+
+// Whether `after` is `before` with modules docked or undocked (docs/reconfiguration.md).
 bool same_organism(const desc::Descriptor<kMaxModules>& before,
                    const desc::Descriptor<kMaxModules>& after) {
-  if (before.module_count < 1 || strcmp(before.modules[0].id, after.modules[0].id) != 0)
-    return false;
-  for (int k = 0; k < 3; ++k)
-    if (before.gravity[k] != after.gravity[k]) return false;
-  for (int m = 1; m < after.module_count; ++m) {
-    const desc::Module& b = after.modules[m];
-    for (int k = 1; k < before.module_count; ++k) {
-      const desc::Module& a = before.modules[k];
-      if (strcmp(a.id, b.id) != 0) continue;
-      if (a.type != b.type || a.parent_dock != b.parent_dock || a.dock != b.dock ||
-          a.rotation != b.rotation || a.locked != b.locked ||
-          strcmp(before.modules[a.parent].id, after.modules[b.parent].id) != 0)
-        return false;
-    }
-  }
-  return true;
+  const DescriptorShape a = {before}, b = {after};
+  return ctl::organism_change(a, b).change == ctl::kSameOrganism;
 }
 
 // The registry's entry for shape `s` (its hash, and the same joint order: the generated q), or

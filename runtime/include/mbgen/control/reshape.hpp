@@ -1,7 +1,8 @@
-// What changes at a reconfiguration besides the controller (docs/reconfiguration.md): which
-// joints persist (by module id), the plant's state at the instant of change, the legs of a
-// shape, and the desired trajectory's rows for the new shape. One rule for the simulator
-// (sim::previous_joint_indices, carry_plant_state, find_legs, reshape_trajectory) and for the
+// What changes at a reconfiguration besides the controller (docs/reconfiguration.md): whether a
+// shape is the organism with modules docked or undocked, which joints persist (by module id),
+// the plant's state at the instant of change, the legs of a shape, and the desired
+// trajectory's rows for the new shape. One rule for the simulator (sim::reconfiguration_problem,
+// previous_joint_indices, carry_plant_state, find_legs, reshape_trajectory) and for the
 // firmware (mbgen_fw_reconfigure, its host build's plant). C++11, freestanding: no heap, no
 // exceptions, no recursion.
 #pragma once
@@ -19,6 +20,84 @@ namespace control {
 /// the reaction of its acceleration on the persisting joints stays a fraction of their effort,
 /// short against the patterns' periods (docs/reconfiguration.md).
 const double kRampInDuration = 0.3;
+
+/// How one module is docked, as the organism rule below compares it. Type and docks are
+/// numbered consistently for the two shapes compared (the descriptor's indices on the module,
+/// the names interned on the host); rotation in any one unit.
+struct Docking {
+  const char* id;
+  const char* parent_id;   // "" for the base
+  int type, parent_dock, dock;
+  double rotation;
+  bool locked;
+};
+
+/// Why a shape is not the organism's with modules docked or undocked, or kSameOrganism.
+enum OrganismChange {
+  kSameOrganism = 0,
+  kOtherBase,             // its base module is another one
+  kOtherGravity,
+  kOtherType,             // a module in both shapes is another type
+  kOtherDocking,          // ... hangs from another parent or dock, or by another dock
+  kOtherRotationOrLock    // ... is turned or locked otherwise
+};
+
+struct OrganismCheck {
+  OrganismChange change;
+  int module;       // the module of the new shape it concerns, or -1
+  int persisting;   // modules of the new shape found in the old (by id), when the same organism
+};
+
+namespace reshape_detail {
+template <typename Shape>
+int base_module(const Shape& s) {
+  for (int m = 0; m < s.modules(); ++m)
+    if (s.module(m).parent_id[0] == '\0') return m;
+  return -1;
+}
+inline OrganismChange docking_change(const Docking& a, const Docking& b) {
+  if (a.type != b.type) return kOtherType;
+  if (strcmp(a.parent_id, b.parent_id) != 0 || a.parent_dock != b.parent_dock || a.dock != b.dock)
+    return kOtherDocking;
+  if (a.rotation != b.rotation || a.locked != b.locked) return kOtherRotationOrLock;
+  return kSameOrganism;
+}
+}  // namespace reshape_detail
+
+/// Whether `after` is `before` with modules docked or undocked (docs/reconfiguration.md): the
+/// same base module and gravity, and every module in both docked the same way. The one rule of
+/// the simulator (sim::reconfiguration_problem) and the firmware (mbgen_fw_reconfigure). A
+/// Shape has modules(), module(m) (a Docking) and gravity() (3 doubles).
+template <typename Shape>
+OrganismCheck organism_change(const Shape& before, const Shape& after) {
+  const int base_before = reshape_detail::base_module(before);
+  const int base_after = reshape_detail::base_module(after);
+  OrganismCheck check = {kOtherBase, base_after, 0};
+  if (base_before < 0 || base_after < 0 ||
+      strcmp(before.module(base_before).id, after.module(base_after).id) != 0)
+    return check;
+  check.module = -1;
+  for (int k = 0; k < 3; ++k)
+    if (before.gravity()[k] != after.gravity()[k]) {
+      check.change = kOtherGravity;
+      return check;
+    }
+  check.change = kSameOrganism;
+  for (int m = 0; m < after.modules(); ++m) {
+    const Docking b = after.module(m);
+    for (int k = 0; k < before.modules(); ++k) {
+      const Docking a = before.module(k);
+      if (strcmp(a.id, b.id) != 0) continue;
+      ++check.persisting;
+      check.change = reshape_detail::docking_change(a, b);
+      if (check.change != kSameOrganism) {
+        check.module = m;
+        return check;
+      }
+    }
+  }
+  return check;
+}
 
 /// Per joint of the new shape (n_after ids): the index of the joint of the same module before
 /// (n_before ids), or -1 for a joint whose module docked. Joints are matched by module id.

@@ -25,7 +25,8 @@ const double kRampInDuration = control::kRampInDuration;
 /// Why `to` cannot follow `from` as a reconfiguration, or empty: both must be topologies (not
 /// resolved-model files) with the same base module and gravity, and a module in both must be
 /// docked the same way in both (same type, parent, docks, rotation, lock): a reconfiguration
-/// docks and undocks modules, it does not move them.
+/// docks and undocks modules, it does not move them. control::organism_change is the rule (the
+/// firmware's too); this names the reason.
 std::string reconfiguration_problem(const ResolvedModel& from, const ResolvedModel& to);
 
 /// Per joint of `to`: the index of the joint of the same module in `from`, or -1 (a joint
