@@ -93,5 +93,5 @@ add_custom_target(unit-tests DEPENDS ${MBGEN_UNIT_EXECUTABLES})
 # CI's time.
 set(MBGEN_SANITIZED_EXECUTABLES test_spatial test_dynamics test_tree test_physics test_topology
     test_descriptor test_control test_control_matrix test_control_allocation test_allocation
-    test_ekf test_controller_registry test_cli test_hostile_input)
+    test_ekf test_noise_bandwidth test_controller_registry test_cli test_hostile_input)
 add_custom_target(sanitized-unit-tests DEPENDS ${MBGEN_SANITIZED_EXECUTABLES})
