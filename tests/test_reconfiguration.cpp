@@ -249,7 +249,8 @@ TEST(ReconfigurationTopologyTest, TheOrganismRuleNamesEachChangeAndItsModule) {
   EXPECT_EQ(control::organism_change(before, tilted).change, control::kOtherGravity);
   control::Docking changed = c;
   changed.type = 1;
-  const control::OrganismCheck typed = control::organism_change(before, HandShape{{base, d, changed}});
+  const control::OrganismCheck typed =
+      control::organism_change(before, HandShape{{base, d, changed}});
   EXPECT_EQ(typed.change, control::kOtherType);
   EXPECT_EQ(typed.module, 2);
   changed = c;

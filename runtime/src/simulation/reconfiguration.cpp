@@ -85,8 +85,9 @@ std::string reconfiguration_problem(const ResolvedModel& from, const ResolvedMod
     default: break;
   }
   const ModuleInfo& b = to.modules[static_cast<std::size_t>(check.module)];
+  const std::string why = docking_difference(check.change, *find_module(from, b.id), b);
   return fmt::format("module \"{}\" {}: a reconfiguration docks and undocks modules, it does "
-                     "not move them", b.id, docking_difference(check.change, *find_module(from, b.id), b));
+                     "not move them", b.id, why);
 }
 
 std::vector<int> previous_joint_indices(const ResolvedModel& from, const ResolvedModel& to) {
