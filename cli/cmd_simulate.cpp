@@ -217,6 +217,9 @@ int run_simulate(const SimulateOptions& o) {
   s.trajectory = make_trajectory(so, model);
   refuse_reconfiguration_options(o);
   s.plant = make_plant(o, model);
+  // The ground carries the organism: loads the fixed-base model lacks (docs/control.md, "Loads
+  // the model lacks"). A floating base alone, in free fall, adds none.
+  s.unmodelled_loads = o.ground;
   s.reconfigurations = parse_reconfigurations(o, model);
 
 #ifdef MBGEN_WITH_MUJOCO

@@ -1,6 +1,7 @@
 // The parts of controller_setup that do not depend on the controller's model type.
 #include "mbgen/simulation/controller_setup.hpp"
 
+#include "mbgen/control/load_rule.hpp"
 #include "mbgen/control/noise_bandwidth.hpp"
 #include "mbgen/plant/joint_limits.hpp"
 #include "mbgen/simulation/feasibility.hpp"
@@ -73,6 +74,36 @@ double design_bandwidth(const ResolvedModel& model, const Setup& setup, const Sc
   return control::noise_aware_bandwidth(in, scenario.bandwidth);
 }
 
+void apply_load_rule(const ResolvedModel& model, const Setup& setup, const Scenario& scenario,
+                     const double* M_s, ControllerSetup& c) {
+  c.load_rule.clear();
+  // Without the filter the velocity is a backward difference, whose noise through stiff gains
+  // is not the loop the rule is designed with: the rule needs the EKF, or no noise.
+  const bool filtered = scenario.estimator == control::kEkfEstimator ||
+                        !(scenario.noise_variance > 0.0);
+  if (!scenario.unmodelled_loads || !filtered ||
+      !control::noise_bandwidth_covers(scenario.controller))
+    return;
+  const int n = setup.n;
+  std::vector<int> parent;
+  for (const ResolvedJoint& joint : model.joints) parent.push_back(joint.parent);
+  std::vector<double> own(static_cast<std::size_t>(n)), subtree(static_cast<std::size_t>(n));
+  control::load_accelerations(n, parent.data(), M_s, setup.effort.data(), own.data(),
+                              subtree.data());
+  control::LoadRuleInput in;
+  in.strategy = scenario.controller;
+  in.noise_variance = scenario.noise_variance;
+  in.h = scenario.control_dt;
+  in.bandwidth = c.bandwidth;
+  in.ekf_bandwidth = scenario.ekf_bandwidth;
+  for (int i = 0; i < n; ++i) {
+    in.mass = M_s[i * n + i];
+    in.effort = setup.effort(i);
+    in.subtree_acceleration = subtree[static_cast<std::size_t>(i)];
+    c.load_rule.push_back(control::load_rule_joint(in));
+  }
+}
+
 void setup_limits_and_ekf(const ResolvedModel& model, const Setup& setup,
                           const Scenario& scenario, ControllerSetup& c) {
   const int n = setup.n;
@@ -80,8 +111,15 @@ void setup_limits_and_ekf(const ResolvedModel& model, const Setup& setup,
   c.upper = setup.upper;
   c.effort = setup.effort;
   c.ekf_bandwidth = control::ekf_bandwidth(scenario.ekf_bandwidth, c.bandwidth);
-  const EkfCovariances d = ekf_covariances(scenario.ekf_preset, n, scenario.noise_variance,
-                                           c.ekf_bandwidth, scenario.control_dt);
+  EkfCovariances d = ekf_covariances(scenario.ekf_preset, n, scenario.noise_variance,
+                                     c.ekf_bandwidth, scenario.control_dt);
+  if (scenario.ekf_preset == EkfPreset::Sensor && !c.load_rule.empty()) {
+    for (int i = 0; i < n; ++i) {
+      const control::LoadRuleJoint& joint = c.load_rule[static_cast<std::size_t>(i)];
+      d.Q(i, i) = d.P0(i, i) = joint.q_angle;
+      d.Q(n + i, n + i) = d.P0(n + i, n + i) = joint.q_velocity;
+    }
+  }
   const Matrix W = given_or(scenario.ekf_W, 2 * n, "the EKF's W", Matrix::Identity(2 * n, 2 * n));
   const Matrix V = given_or(scenario.ekf_V, n, "the EKF's V", Matrix::Identity(n, n));
   c.Q = W * given_or(scenario.ekf_Q, 2 * n, "the EKF's Q", d.Q) * W.transpose();

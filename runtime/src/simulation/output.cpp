@@ -252,6 +252,14 @@ std::string json_summary(const Metrics& m, const Scenario& s, const SimulationRe
   out += fmt::format("  \"bandwidth\": {},\n", json_double(r.bandwidth));
   if (s.estimator == control::kEkfEstimator)
     out += fmt::format("  \"ekf_bandwidth\": {},\n", json_double(r.ekf_bandwidth));
+  out += fmt::format("  \"gain_rule\": {},\n",
+                     json_string(r.joint_bandwidth.empty() ? "bandwidth" : "load"));
+  if (!r.joint_bandwidth.empty()) {
+    out += fmt::format("  \"joint_bandwidth\": {},\n",
+                       json_array(Eigen::Map<const Eigen::VectorXd>(
+                           r.joint_bandwidth.data(),
+                           static_cast<Eigen::Index>(r.joint_bandwidth.size()))));
+  }
   out += fmt::format("  \"control_dt\": {},\n", json_double(s.control_dt));
   out += fmt::format("  \"trajectory\": {},\n",
                      json_string(s.trajectory ? s.trajectory->name() : ""));

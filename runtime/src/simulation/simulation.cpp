@@ -252,6 +252,8 @@ SimulationResult simulate(const ResolvedModel& model,
   r.local = segment->config.local;
   r.bandwidth = segment->config.bandwidth;
   r.ekf_bandwidth = segment->config.ekf_bandwidth;
+  for (const control::LoadRuleJoint& joint : segment->config.load_rule)
+    r.joint_bandwidth.push_back(joint.bandwidth);
 
   const long rows = segment->setup.samples + 1;
   allocate(r, rows, columns);

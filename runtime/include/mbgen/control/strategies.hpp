@@ -165,8 +165,37 @@ void acceleration_gains(StrategyKind kind, T w, T z, T* kp, T* kd, T* ki) {
   }
 }
 
+/// Gains from per-joint bandwidths w_j (rad/s) and damping z at the operating point q_s, with
+/// (kp_j, kd_j, ki_j) = acceleration_gains(w_j): computed torque Kp = diag(kp_j),
+/// Kd = diag(kd_j); the laws that output torque Kp = M(q_s) diag(kp_j) (column j of M(q_s)
+/// times kp_j), Kd and Ki alike, so that their torque at q_s is computed torque's feedback
+/// M (Kd e' + Kp e). With every w_j = w these are default_gains'. `M_work` holds n x n entries.
+template <typename Model, typename T, int MaxDof>
+void default_gains_per_joint(const Model& model, StrategyKind kind, const T* q_s, const T* w,
+                             T z, Gains<T, MaxDof>& gains, T* M_work) {
+  const int n = model.nv();
+  gains.resize(n);
+  if (kind == kOpenLoop || kind == kLocal) return;
+  T kp[MaxDof], kd[MaxDof], ki[MaxDof];
+  for (int j = 0; j < n; ++j) acceleration_gains(kind, w[j], z, &kp[j], &kd[j], &ki[j]);
+  if (kind == kComputedTorque) {
+    for (int i = 0; i < n; ++i) {
+      gains.Kp(i, i) = kp[i];
+      gains.Kd(i, i) = kd[i];
+    }
+    return;
+  }
+  model.mass_matrix(q_s, M_work);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      gains.Kp[i * n + j] = kp[j] * M_work[i * n + j];
+      gains.Kd[i * n + j] = kd[j] * M_work[i * n + j];
+      gains.Ki[i * n + j] = ki[j] * M_work[i * n + j];
+    }
+}
+
 /// Gains from a requested closed-loop bandwidth w (rad/s) and damping z, at the operating point
-/// q_s (docs/control.md):
+/// q_s (docs/control.md): default_gains_per_joint with w in every joint, that is
 /// - computed torque (the error dynamics are e'' + Kd e' + Kp e = 0): Kp = w^2 I, Kd = 2 z w I;
 /// - PD, PD + gravity, augmented PD: Kp = w^2 M(q_s), Kd = 2 z w M(q_s), so that the loop
 ///   M e'' + Kd e' + Kp e = 0 linearised at q_s has the same bandwidth in every joint;
@@ -177,24 +206,9 @@ void acceleration_gains(StrategyKind kind, T w, T z, T* kp, T* kd, T* ki) {
 template <typename Model, typename T, int MaxDof>
 void default_gains(const Model& model, StrategyKind kind, const T* q_s, T w, T z,
                    Gains<T, MaxDof>& gains, T* M_work) {
-  const int n = model.nv();
-  gains.resize(n);
-  T kp, kd, ki;
-  acceleration_gains(kind, w, z, &kp, &kd, &ki);
-  if (kind == kComputedTorque) {
-    for (int i = 0; i < n; ++i) {
-      gains.Kp(i, i) = kp;
-      gains.Kd(i, i) = kd;
-    }
-    return;
-  }
-  if (kind == kOpenLoop || kind == kLocal) return;
-  model.mass_matrix(q_s, M_work);
-  for (int i = 0; i < n * n; ++i) {
-    gains.Kp[i] = kp * M_work[i];
-    gains.Kd[i] = kd * M_work[i];
-    gains.Ki[i] = ki * M_work[i];
-  }
+  T every[MaxDof];
+  for (int j = 0; j < model.nv() && j < MaxDof; ++j) every[j] = w;
+  default_gains_per_joint(model, kind, q_s, every, z, gains, M_work);
 }
 
 // ---- The strategy object. ----------------------------------------------------------------------

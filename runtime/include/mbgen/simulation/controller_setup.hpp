@@ -6,6 +6,7 @@
 #include "mbgen/control/control.hpp"
 #include "mbgen/control/ekf_covariances.hpp"
 #include "mbgen/control/ekf_dense.hpp"
+#include "mbgen/control/load_rule.hpp"
 #include "mbgen/design/control_design.hpp"
 #include "mbgen/simulation/scenario.hpp"
 #include "mbgen/simulation/trajectory.hpp"
@@ -29,6 +30,10 @@ struct ControllerSetup {
   // The default gains' bandwidth (the scenario's, or the noise-aware rule's choice) and the
   // EKF's (rad/s), both as designed: the JSON's `bandwidth` and `ekf_bandwidth`.
   double bandwidth = 20.0, ekf_bandwidth = 20.0;
+  // Where the load rule applies (Scenario::unmodelled_loads, a law it covers): each joint's
+  // choice (control::load_rule_joint), from which the default gains and the sensor preset's Q
+  // come unless the scenario gives them; empty otherwise.
+  std::vector<control::LoadRuleJoint> load_rule;
   Eigen::VectorXd lower, upper, effort;     // +-HUGE_VAL for none
   bool anti_windup = true;
   Eigen::MatrixXd Kp, Kd, Ki;               // n x n
@@ -94,7 +99,12 @@ std::vector<double> gravity_stiffness(const ControllerModel& model, const Eigen:
   }
   return G;
 }
-// Reads c.bandwidth (the filter's bandwidth follows it unless the scenario gives one).
+// The load rule's choice per joint (c.load_rule) where it applies, from M(q_s) (n x n,
+// row-major) and the effort limits; reads c.bandwidth.
+void apply_load_rule(const ResolvedModel& model, const Setup& setup, const Scenario& scenario,
+                     const double* M_s, ControllerSetup& c);
+// Reads c.bandwidth (the filter's bandwidth follows it unless the scenario gives one) and
+// c.load_rule (its Q where the preset's would apply).
 void setup_limits_and_ekf(const ResolvedModel& model, const Setup& setup,
                           const Scenario& scenario, ControllerSetup& c);
 void override_gains(const Scenario& scenario, ControllerSetup& c);
@@ -126,11 +136,15 @@ ControllerSetup controller_setup(const ResolvedModel& model,
   controller_model.mass_matrix(q_s.data(), work.data());
   c.bandwidth = detail::design_bandwidth(model, setup, scenario, work.data(),
                                          detail::gravity_stiffness(controller_model, q_s).data());
+  detail::apply_load_rule(model, setup, scenario, work.data(), c);
   detail::setup_limits_and_ekf(model, setup, scenario, c);
   detail::plant_initial_state(setup, scenario, c.q0, c.qd0);
   auto gains = std::make_unique<control::Gains<double, kMaxDof>>();
-  control::default_gains(controller_model, c.strategy, q_s.data(), c.bandwidth,
-                         scenario.damping, *gains, work.data());
+  std::vector<double> joint_bandwidth(static_cast<std::size_t>(n), c.bandwidth);
+  for (std::size_t i = 0; i < c.load_rule.size(); ++i)
+    joint_bandwidth[i] = c.load_rule[i].bandwidth;
+  control::default_gains_per_joint(controller_model, c.strategy, q_s.data(),
+                                   joint_bandwidth.data(), scenario.damping, *gains, work.data());
   c.Kp = Eigen::Map<const RowMajor>(gains->Kp.data(), n, n);
   c.Kd = Eigen::Map<const RowMajor>(gains->Kd.data(), n, n);
   c.Ki = Eigen::Map<const RowMajor>(gains->Ki.data(), n, n);

@@ -83,6 +83,10 @@ struct Scenario {
   // and `mbgen firmware` set it unless --bandwidth is given.
   bool noise_aware_bandwidth = false;
   Eigen::MatrixXd Kp, Kd, Ki;
+  // The plant carries loads the controller's fixed-base model lacks (`mbgen simulate --plant
+  // mujoco --ground`): the default gains and the EKF's Q take the load rule
+  // (control/load_rule.hpp, docs/control.md "Loads the model lacks") where neither is given.
+  bool unmodelled_loads = false;
   bool anti_windup = true;
   // The EKF's covariances: from the preset (and for `Sensor` the noise variance and the
   // filter's bandwidth, 0 for kEkfBandwidthRatio x bandwidth) unless given; W and V (identity

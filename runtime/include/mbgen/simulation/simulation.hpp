@@ -56,6 +56,9 @@ struct SimulationResult {
   Eigen::VectorXd lower, upper, effort;                     // limits used (+-inf for none)
   Eigen::MatrixXd Kp, Kd, Ki, K;                            // gains used (the first topology's)
   double bandwidth = 0.0, ekf_bandwidth = 0.0;   // rad/s: their design (ControllerSetup's)
+  // The load rule's per-joint bandwidths (rad/s) where it applied (ControllerSetup::load_rule),
+  // else empty.
+  std::vector<double> joint_bandwidth;
   std::optional<LocalDesign> local;                         // local stabilization's design
   std::vector<Disturbance> disturbances_applied;            // with t the sample time
   std::vector<ReconfigurationRecord> reconfigurations;
