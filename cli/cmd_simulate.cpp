@@ -324,7 +324,8 @@ void add_simulate_command(CLI::App& root, Commands& commands) {
       ->capture_default_str();
   app->add_flag("--floating-base", o->floating_base,
                 "MuJoCo: let the base float (a free joint) instead of fixing it to the world");
-  app->add_flag("--ground", o->ground, "MuJoCo: a ground plane under the organism");
+  app->add_flag("--ground", o->ground, "MuJoCo: a ground plane under the organism; the default "
+                                      "gains and EKF Q then take the load rule (docs/control.md)");
   o->friction_option = app->add_option("--friction", o->friction,
                                        "MuJoCo: sliding friction coefficient of the contacts")
                            ->capture_default_str();

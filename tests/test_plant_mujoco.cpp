@@ -203,18 +203,24 @@ TEST(MujocoPlantTest, KneeOffsetStandsTheQuadrupedOnItsFeet) {
   sim::simulate(model, s);
   const double standing = 0.1 * std::sin(1.2) + 0.05 * std::cos(1.2);
   EXPECT_NEAR(p->base().max_height, standing, 1e-3);   // MuJoCo's soft contact sinks < 1 mm
-  // With knees stiff enough to carry the load (docs/plant.md) the legs hold the torso up over
-  // a gait cycle: its centre stays far above the lying 0.05 m and it does not tip.
+  // With the fixed-base defaults the knees are too soft for the organism's weight (docs/plant.md):
+  // over a gait cycle with the EKF and the original noise the torso sinks and tips. The load rule
+  // (docs/control.md, "Loads the model lacks") stiffens them from their effort limits, and the
+  // same run holds the torso far above the lying 0.05 m without tipping.
   s.duration = 1.0;
-  Eigen::VectorXd kp(12), kd(12);
-  kp << 400, 400, 400, 400, 1600, 10000, 1600, 10000, 1600, 10000, 1600, 10000;
-  kd << 40, 40, 40, 40, 80, 200, 80, 200, 80, 200, 80, 200;
-  s.Kp = kp.asDiagonal();
-  s.Kd = kd.asDiagonal();
+  s.estimator = control::kEkfEstimator;
+  s.noise_variance = 3e-4;
+  s.noise_aware_bandwidth = true;
+  const sim::SimulationResult soft = sim::simulate(model, s);
+  ASSERT_FALSE(soft.diverged);
+  EXPECT_LT(p->base().min_height, 0.09);
+  EXPECT_GT(p->base().max_tilt, 0.1);
+  s.unmodelled_loads = true;
   const sim::SimulationResult r = sim::simulate(model, s);
   ASSERT_FALSE(r.diverged);
-  EXPECT_GT(p->base().min_height, 0.09);
-  EXPECT_LT(p->base().max_tilt, 0.2);
+  ASSERT_EQ(r.joint_bandwidth.size(), 12u);
+  EXPECT_GT(p->base().min_height, 0.1);
+  EXPECT_LT(p->base().max_tilt, 0.05);
   EXPECT_FALSE(p->base().fell);
 }
 
@@ -296,6 +302,12 @@ TEST(MujocoPlantCliTest, JsonCarriesTheBaseAndPicturesAreDrawn) {
   EXPECT_LE(j["base_tilt"]["min"].get<double>(), j["base_tilt"]["max"].get<double>());
   EXPECT_TRUE(j["fell"].is_boolean());
   EXPECT_TRUE(j.contains("distance_per_cycle"));
+  // On the ground the defaults are the load rule's: the knees (M_kk = 1/480 kg m^2, 1.5 N m)
+  // at sqrt(720 / 0.05) = 120 rad/s, the heavy front spine joint at the design's bandwidth.
+  EXPECT_EQ(j["gain_rule"], "load");
+  ASSERT_EQ(j["joint_bandwidth"].size(), 12u);
+  EXPECT_NEAR(j["joint_bandwidth"][5].get<double>(), 120.0, 1e-6);
+  EXPECT_DOUBLE_EQ(j["joint_bandwidth"][0].get<double>(), j["bandwidth"].get<double>());
   for (const char* png : {"run.png", "run_top.png", "run_side.png"}) {
     ASSERT_TRUE(fs::exists(dir / png)) << png;
     EXPECT_GT(fs::file_size(dir / png), 10000u) << png;

@@ -5,15 +5,14 @@
 #
 #   examples/plant/run_plant.sh [OUT_DIR]        (default out/plant)
 #
-# Runs, 10 s each, computed torque with the EKF (R = 0.0003, the noise's variance) and the
-# original's measurement noise (variance 0.0003), seed 1:
+# Runs, 10 s each, computed torque with the EKF and the original's measurement noise (variance
+# 0.0003), seed 1, every gain and covariance the default: on the ground the load rule's
+# (docs/control.md, "Loads the model lacks"), on the fixed-base numeric plant the model's:
 # - the snake (snake5.json) on its belly, then on passive wheels, and on the fixed-base numeric
-#   plant for comparison: the 0.3 rad, 1 Hz sine, tail joints stiffened (their fixed-base
-#   inertia is tiny, and on the ground they drag modules against friction);
+#   plant for comparison: the default sine (0.3 rad, 0.25 Hz);
 # - the quadruped (quadruped.json) floating on the ground and on the fixed-base numeric plant:
 #   the 0.3 rad, 1 Hz gait with the knees pressed down 0.9 rad (past the +-45 degree software
-#   limit, hence --no-limits; MuJoCo keeps the mechanical stops) and knee gains stiff enough to
-#   carry the organism.
+#   limit, hence --no-limits; MuJoCo keeps the mechanical stops).
 # The mbgen binary is $MBGEN, else build/cli/mbgen, else mbgen on PATH. Needs gnuplot and
 # python3; the MuJoCo runs need an mbgen built with MuJoCo.
 set -euo pipefail
@@ -26,10 +25,8 @@ command -v python3 > /dev/null || { echo "run_plant.sh: python3 is needed for th
 mkdir -p "$out"
 
 common="--controller computed-torque --estimator ekf --noise 0.0003 --seed 1 --duration 10"
-snake="$root/examples/topologies/snake5.json --trajectory sine $common --ekf-r 0.0003 --ekf-q 1e-6,1e-2 --kp 400,400,400,1600,6400 --kd 40,40,40,80,160"
-knees_kp="400,400,400,400,1600,10000,1600,10000,1600,10000,1600,10000"
-knees_kd="40,40,40,40,80,200,80,200,80,200,80,200"
-quadruped="$root/examples/topologies/quadruped.json --trajectory gait --knee-offset 0.9 --no-limits $common --ekf-r 0.0003 --ekf-q 1e-5,1 --kp $knees_kp --kd $knees_kd"
+snake="$root/examples/topologies/snake5.json --trajectory sine $common"
+quadruped="$root/examples/topologies/quadruped.json --trajectory gait --knee-offset 0.9 --no-limits $common"
 ground="--plant mujoco --floating-base --ground"
 
 runs=(   # name|arguments
