@@ -206,20 +206,21 @@ TEST(MujocoPlantTest, KneeOffsetStandsTheQuadrupedOnItsFeet) {
   // With the fixed-base defaults the knees are too soft for the organism's weight (docs/plant.md):
   // over a gait cycle with the EKF and the original noise the torso sinks and tips. The load rule
   // (docs/control.md, "Loads the model lacks") stiffens them from their effort limits, and the
-  // same run holds the torso far above the lying 0.05 m without tipping.
+  // same run holds the torso within a few mm of standing (far above the lying 0.05 m) without
+  // tipping.
   s.duration = 1.0;
   s.estimator = control::kEkfEstimator;
   s.noise_variance = 3e-4;
   s.noise_aware_bandwidth = true;
   const sim::SimulationResult soft = sim::simulate(model, s);
   ASSERT_FALSE(soft.diverged);
-  EXPECT_LT(p->base().min_height, 0.09);
+  EXPECT_LT(p->base().min_height, standing - 0.015);   // measured: 0.019 below
   EXPECT_GT(p->base().max_tilt, 0.1);
   s.unmodelled_loads = true;
   const sim::SimulationResult r = sim::simulate(model, s);
   ASSERT_FALSE(r.diverged);
   ASSERT_EQ(r.joint_bandwidth.size(), 12u);
-  EXPECT_GT(p->base().min_height, 0.1);
+  EXPECT_GT(p->base().min_height, standing - 0.005);
   EXPECT_LT(p->base().max_tilt, 0.05);
   EXPECT_FALSE(p->base().fell);
 }
