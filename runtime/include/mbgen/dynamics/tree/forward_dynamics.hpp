@@ -27,14 +27,14 @@ bool prefers_articulated_body(const Model<S, C>& model) {
   return squared_depths > 70L * model.n;
 }
 
-/// q'' by the bias, M and its factor (left in ws.ltdl).
+/// q'' by the bias, M and its factor (left in ws.ltdl); the bias comes from the CRBA's sweeps,
+/// which compute the world poses and inertias it needs anyway.
 template <typename S, int C>
 void forward_dynamics_ltdl(const Model<S, C>& model, Workspace<S, C>& ws, const S* q,
                            const S* qd, const S* tau, S* qdd) {
   joint_transforms(model, ws, q);
-  rnea(model, ws, qd, static_cast<const S*>(0), true, qdd);
+  mass_matrix_packed(model, ws, ws.ltdl, qd, qdd);
   for (int i = 0; i < model.n; ++i) qdd[i] = tau[i] - qdd[i];
-  mass_matrix_packed(model, ws, ws.ltdl);
   factor_ltdl(model, ws.ltdl);
   solve_ltdl(model, ws.ltdl, qdd);
 }

@@ -134,43 +134,75 @@ struct WorldPoseStep {
 
 }  // namespace detail
 
+/// After joint_transforms and joint i's parent: joint i's share of world_kinematics.
+template <typename S, int C>
+MBGEN_TREE_INLINE void world_pose(const Model<S, C>& model, Workspace<S, C>& ws, int i) {
+  by_axis<detail::WorldPoseStep>(model.axis[i], model, ws, i);
+}
+
 /// After joint_transforms: the pose of every B_i in world axes, with positions from the model's
 /// origin (ws.R_world, ws.p_world), and its joint's motion subspace in those coordinates
 /// (ws.J).
 template <typename S, int C>
 void world_kinematics(const Model<S, C>& model, Workspace<S, C>& ws) {
-  for (int i = 0; i < model.n; ++i)
-    by_axis<detail::WorldPoseStep>(model.axis[i], model, ws, i);
+  for (int i = 0; i < model.n; ++i) world_pose(model, ws, i);
 }
 
-/// After world_kinematics: body i's inertia about the model's origin in world axes. Module
-/// bodies have diagonal inertias in their own frames; then R diag(I) R^T costs half.
+/// After world_kinematics: body i's inertia about the model's origin in world axes, from its
+/// principal-axis split (Model::spread): R I_c R^T + m (|c|^2 1 - c c^T) = (least + h . c) 1 +
+/// u u^T + w w^T - h c^T with u, w the spread vectors in world axes and h = m c. Two rotated
+/// vectors instead of a rotated matrix; one scaled column each for a diagonal I_c.
 template <typename S, int C>
 MBGEN_TREE_INLINE Inertia<S> world_inertia(const Model<S, C>& model, const Workspace<S, C>& ws,
                                            int i) {
   const BodyInertia<S>& b = model.body[i];
   const Mat3<S>& R = ws.R_world[i];
   const Vec3<S> c = R * b.c + ws.p_world[i];
+  Vec3<S> u, w;
+  if (model.diagonal[i]) {
+    const int k0 = model.spread_axis[i][0], k1 = model.spread_axis[i][1];
+    u = component(model.spread[i][0], k0) * column(R, k0);
+    w = component(model.spread[i][1], k1) * column(R, k1);
+  } else {
+    u = R * model.spread[i][0];
+    w = R * model.spread[i][1];
+  }
   Inertia<S> Y;
   Y.m = b.m;
   Y.h = b.m * c;
-  Sym3<S> I;
-  if (model.diagonal[i]) {
-    const S d[3] = {b.Ic.xx, b.Ic.yy, b.Ic.zz};
-    S RD[3][3];
-    for (int row = 0; row < 3; ++row)
-      for (int k = 0; k < 3; ++k) RD[row][k] = R.m[row][k] * d[k];
-    I.xx = RD[0][0] * R.m[0][0] + RD[0][1] * R.m[0][1] + RD[0][2] * R.m[0][2];
-    I.yy = RD[1][0] * R.m[1][0] + RD[1][1] * R.m[1][1] + RD[1][2] * R.m[1][2];
-    I.zz = RD[2][0] * R.m[2][0] + RD[2][1] * R.m[2][1] + RD[2][2] * R.m[2][2];
-    I.xy = RD[0][0] * R.m[1][0] + RD[0][1] * R.m[1][1] + RD[0][2] * R.m[1][2];
-    I.xz = RD[0][0] * R.m[2][0] + RD[0][1] * R.m[2][1] + RD[0][2] * R.m[2][2];
-    I.yz = RD[1][0] * R.m[2][0] + RD[1][1] * R.m[2][1] + RD[1][2] * R.m[2][2];
-  } else {
-    I = rotate(R, b.Ic);
-  }
-  Y.I = about_origin(I, c, Y.h);
+  const S diagonal = model.least[i] + dot(Y.h, c);
+  Y.I.xx = diagonal + u.x * u.x + w.x * w.x - Y.h.x * c.x;
+  Y.I.yy = diagonal + u.y * u.y + w.y * w.y - Y.h.y * c.y;
+  Y.I.zz = diagonal + u.z * u.z + w.z * w.z - Y.h.z * c.z;
+  Y.I.xy = u.x * u.y + w.x * w.y - Y.h.x * c.y;
+  Y.I.xz = u.x * u.z + w.x * w.z - Y.h.x * c.z;
+  Y.I.yz = u.y * u.z + w.y * w.z - Y.h.y * c.z;
   return Y;
+}
+
+/// After world_pose of i and this step of its parent: body i's step of the Newton-Euler sweep in
+/// world coordinates (docs/dynamics.md), with `base` the base's acceleration (-g for gravity):
+/// v_i = v_p + J_i q'_i, dJ_i = v_i x J_i = v_p x J_i, a_i = a_p + J_i q''_i + dJ_i q'_i, the
+/// inertia Y_i, the momentum L_i = Y_i v_i and the body force Y_i a_i + v_i x* L_i, into
+/// ws.v_world, dJ, a_world, Y_sub, h_sub and f_sub.
+template <typename S, int C>
+MBGEN_TREE_INLINE void world_newton_euler(const Model<S, C>& model, Workspace<S, C>& ws, int i,
+                                          const Motion<S>& base, S qd, S qdd) {
+  const int p = model.parent[i];
+  const Motion<S> vp = p < 0 ? zero_motion<S>() : ws.v_world[p];
+  const Motion<S> ap = p < 0 ? base : ws.a_world[p];
+  const Motion<S>& J = ws.J[i];
+  const Motion<S> dJ = cross(vp, J);
+  const Motion<S> v = vp + qd * J;
+  const Motion<S> a = ap + qdd * J + qd * dJ;
+  const Inertia<S> Y = world_inertia(model, ws, i);
+  const Force<S> L = Y * v;
+  ws.dJ[i] = dJ;
+  ws.v_world[i] = v;
+  ws.a_world[i] = a;
+  ws.Y_sub[i] = Y;
+  ws.h_sub[i] = L;
+  ws.f_sub[i] = Y * a + cross(v, L);
 }
 
 }  // namespace tree

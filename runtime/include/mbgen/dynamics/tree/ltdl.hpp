@@ -17,9 +17,10 @@ void factor_ltdl(const Model<S, C>& model, S* packed) {
     S* row_k = packed + model.row_offset[k];
     const int d = model.depth[k];
     const int* up = model.ancestor + model.row_offset[k];
+    const S inverse_pivot = S(1) / row_k[0];   // one division per row, not per entry
     for (int t = 1; t <= d; ++t) {
       // Row i = ancestor t levels up from k: its entry u - t is k's entry u (u >= t).
-      const S a = row_k[t] / row_k[0];
+      const S a = row_k[t] * inverse_pivot;
       S* row_i = packed + model.row_offset[up[t]];
       for (int u = t; u <= d; ++u) row_i[u - t] -= a * row_k[u];
       row_k[t] = a;

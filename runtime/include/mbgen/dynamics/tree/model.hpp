@@ -32,7 +32,13 @@ struct Model {
   Mat3<S> E[Capacity];            // B_i's axes at q = 0 in B_parent's (identity unless rotated)
   Vec3<S> r[Capacity];            // B_i's origin in B_parent at q = 0
   BodyInertia<S> body[Capacity];  // the body's inertia in B_i
-  bool diagonal[Capacity];        // body[i].Ic is diagonal (module bodies in their frames)
+  // The rotational inertia about the centre of mass split along its principal axes (detail::
+  // split_inertia): I_c = least 1 + u u^T + w w^T with u, w = spread[i][0], [1], so that its world
+  // form R I_c R^T = least 1 + (R u)(R u)^T + (R w)(R w)^T costs two rotated vectors.
+  S least[Capacity];              // the least principal moment
+  Vec3<S> spread[Capacity][2];    // sqrt(d_k - least) p_k for the two other principal axes p_k
+  bool diagonal[Capacity];        // I_c diagonal (module bodies): spread[i][k] is along e_axis
+  int spread_axis[Capacity][2];   // the coordinate axis of spread[i][k] when diagonal
   Inertia<S> spatial[Capacity];   // the same about B_i's origin (m, m c, I_c + m (c^2 1 - c c^T))
   Vec3<S> gravity;                // world
   // The point the world-frame sweeps take moments about: the first joint's point, so that the
@@ -132,6 +138,62 @@ inline int coordinate_axis(const Vec3<double>& u, double* sign) {
   return -1;
 }
 
+// I = P diag(d) P^T, the columns of P the eigenvectors, by cyclic Jacobi rotations (Golub & Van
+// Loan 2013, 8.5): each zeroes one off-diagonal entry; a 3x3 matrix converges in a few sweeps.
+inline void symmetric_eigen(const Sym3<double>& I, double d[3], Mat3<double>& P) {
+  double a[3][3] = {{I.xx, I.xy, I.xz}, {I.xy, I.yy, I.yz}, {I.xz, I.yz, I.zz}};
+  P = identity3<double>();
+  for (int sweep = 0; sweep < 32; ++sweep) {
+    const double off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
+    const double all = a[0][0] * a[0][0] + a[1][1] * a[1][1] + a[2][2] * a[2][2] + 2.0 * off;
+    if (off <= 1e-40 * all) break;
+    for (int p = 0; p < 2; ++p) {
+      for (int q = p + 1; q < 3; ++q) {
+        if (a[p][q] == 0.0) continue;
+        const double theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+        const double t = (theta >= 0.0 ? 1.0 : -1.0) /
+                         (magnitude(theta) + square_root(theta * theta + 1.0));
+        const double c = 1.0 / square_root(t * t + 1.0), s = t * c;
+        for (int k = 0; k < 3; ++k) {   // A <- A J, P <- P J
+          const double akp = a[k][p], akq = a[k][q];
+          a[k][p] = c * akp - s * akq;
+          a[k][q] = s * akp + c * akq;
+          const double pkp = P.m[k][p], pkq = P.m[k][q];
+          P.m[k][p] = c * pkp - s * pkq;
+          P.m[k][q] = s * pkp + c * pkq;
+        }
+        for (int k = 0; k < 3; ++k) {   // A <- J^T A
+          const double apk = a[p][k], aqk = a[q][k];
+          a[p][k] = c * apk - s * aqk;
+          a[q][k] = s * apk + c * aqk;
+        }
+      }
+    }
+  }
+  for (int k = 0; k < 3; ++k) d[k] = a[k][k];
+}
+
+template <typename S>
+inline Vec3<S> to_scalar(const Vec3<double>& a);
+
+// Model::least, spread and spread_axis of joint i from I_c in B_i: with d_m the least of the
+// principal moments d_k, I_c = d_m 1 + sum over k != m of (d_k - d_m) p_k p_k^T.
+template <typename S, int C>
+void split_inertia(const Sym3<double>& Ic, int i, Model<S, C>& model) {
+  double d[3];
+  Mat3<double> P;
+  symmetric_eigen(Ic, d, P);
+  const int m = d[0] <= d[1] && d[0] <= d[2] ? 0 : d[1] <= d[2] ? 1 : 2;
+  model.least[i] = S(d[m]);
+  for (int j = 0; j < 2; ++j) {
+    const int k = (m + 1 + j) % 3;
+    const double excess = d[k] - d[m];
+    model.spread[i][j] = to_scalar<S>(square_root(excess > 0.0 ? excess : 0.0) * column(P, k));
+    model.spread_axis[i][j] = k;   // P = 1 when I_c is diagonal
+  }
+  model.diagonal[i] = Ic.xy == 0.0 && Ic.xz == 0.0 && Ic.yz == 0.0;
+}
+
 template <typename S>
 inline Vec3<S> to_scalar(const Vec3<double>& a) {
   return vec3(S(a.x), S(a.y), S(a.z));
@@ -202,7 +264,7 @@ BuildStatus build_model(const JointSpec* joints, int count, const double gravity
     const Sym3<S> Ic = {S(I_body.xx), S(I_body.yy), S(I_body.zz),
                         S(I_body.xy), S(I_body.xz), S(I_body.yz)};
     model.body[i].Ic = Ic;
-    model.diagonal[i] = Ic.xy == S(0) && Ic.xz == S(0) && Ic.yz == S(0);
+    detail::split_inertia(I_body, i, model);
     const Vec3<S>& c = model.body[i].c;
     model.spatial[i].m = model.body[i].m;
     model.spatial[i].h = model.body[i].m * c;

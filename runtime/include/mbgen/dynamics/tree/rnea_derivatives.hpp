@@ -1,7 +1,7 @@
 // The partial derivatives of inverse dynamics, d(tau)/dq and d(tau)/dq', in O(n d) (Carpentier
 // & Mansard 2018, the world-frame algorithm of Pinocchio's computeRNEADerivatives; derived in
 // docs/dynamics.md). In world coordinates, with a_i including the base acceleration -g,
-//   dV_i = v_parent x J_i,  dA_i = a_parent x J_i + v_parent x dV_i,  dJ_i = v_i x J_i = dV_i,
+//   dV_i = dJ_i = v_i x J_i = v_parent x J_i (ws.dJ),  dA_i = a_parent x J_i + v_parent x dV_i,
 // Y_i, Ydot_i, L_i, F_i the subtree's inertia, its rate, momentum and force, and
 // B_i m = Ydot_i m + m x* L_i:
 //   dtau_j/dq_i  = J_j . (Y_i dA_i + B_i dV_i + J_i x* F_i)   j an ancestor of i
@@ -27,23 +27,12 @@ void derivatives_forward(const Model<S, C>& model, Workspace<S, C>& ws, const S*
                          const S* qdd) {
   const Motion<S> base = motion(zero3<S>(), -model.gravity);
   for (int i = 0; i < model.n; ++i) {
+    world_newton_euler(model, ws, i, base, qd[i], qdd[i]);
     const int p = model.parent[i];
     const Motion<S> vp = p < 0 ? zero_motion<S>() : ws.v_world[p];
     const Motion<S> ap = p < 0 ? base : ws.a_world[p];
-    const Motion<S>& J = ws.J[i];
-    const Motion<S> dV = cross(vp, J);
-    ws.dV_dq[i] = dV;
-    ws.dA_dq[i] = cross(ap, J) + cross(vp, dV);
-    const Motion<S> v = vp + qd[i] * J;
-    const Motion<S> a = ap + qdd[i] * J + qd[i] * dV;
-    ws.v_world[i] = v;
-    ws.a_world[i] = a;
-    const Inertia<S> Y = world_inertia(model, ws, i);
-    const Force<S> L = Y * v;
-    ws.Y_sub[i] = Y;
-    ws.Ydot_sub[i] = inertia_rate(Y, v);
-    ws.h_sub[i] = L;
-    ws.f_sub[i] = Y * a + cross(v, L);
+    ws.dA_dq[i] = cross(ap, ws.J[i]) + cross(vp, ws.dJ[i]);
+    ws.Ydot_sub[i] = inertia_rate(ws.Y_sub[i], ws.v_world[i]);
   }
 }
 
@@ -71,7 +60,7 @@ void inverse_dynamics_derivatives(const Model<S, C>& model, Workspace<S, C>& ws,
     const Force<S> YdotJ = ws.Ydot_sub[i] * J;
     const Force<S> JxL = cross(J, L);
     const Force<S> BtJ = YdotJ - JxL;
-    const Motion<S>& dV = ws.dV_dq[i];
+    const Motion<S>& dV = ws.dJ[i];
     const Force<S> dFdq = Y * ws.dA_dq[i] + ws.Ydot_sub[i] * dV + cross(dV, L);
     const Force<S> dFdq_up = dFdq + cross(J, ws.f_sub[i]);
     const Force<S> dFdv = Y * (S(2) * dV) + YdotJ + JxL;
@@ -82,9 +71,9 @@ void inverse_dynamics_derivatives(const Model<S, C>& model, Workspace<S, C>& ws,
       const int j = up[t];
       const Motion<S>& Jj = ws.J[j];
       dtau_dq[j * stride + i] = dot(Jj, dFdq_up);
-      dtau_dq[i * stride + j] = dot(ws.dA_dq[j], YJ) + dot(ws.dV_dq[j], BtJ);
+      dtau_dq[i * stride + j] = dot(ws.dA_dq[j], YJ) + dot(ws.dJ[j], BtJ);
       dtau_dqd[j * stride + i] = dot(Jj, dFdv);
-      dtau_dqd[i * stride + j] = dot(S(2) * ws.dV_dq[j], YJ) + dot(Jj, BtJ);
+      dtau_dqd[i * stride + j] = dot(S(2) * ws.dJ[j], YJ) + dot(Jj, BtJ);
     }
     detail::add_subtree_to_parent(model, ws, i);
     const int p = model.parent[i];

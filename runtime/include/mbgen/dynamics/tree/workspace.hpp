@@ -34,9 +34,8 @@ struct Workspace {
   // composite inertias of subtrees and their time derivative, summed momenta and forces, and
   // the derivatives of a body's motion with respect to its joint (docs/dynamics.md).
   Motion<S> v_world[Capacity], a_world[Capacity];
-  Motion<S> dJ[Capacity];          // v_i x J_i
-  Motion<S> dV_dq[Capacity];       // v_parent x J_i
-  Motion<S> dA_dq[Capacity];       // a_parent x J_i + v_parent x dV_dq_i
+  Motion<S> dJ[Capacity];          // v_i x J_i = v_parent x J_i
+  Motion<S> dA_dq[Capacity];       // a_parent x J_i + v_parent x dJ_i
   Inertia<S> Y_sub[Capacity];      // composite inertia of the subtree of i
   Inertia<S> Ydot_sub[Capacity];   // its time derivative (mass 0)
   Force<S> h_sub[Capacity];        // the subtree's momentum
