@@ -174,8 +174,8 @@ template <typename Model, typename T, int MaxDof>
 void default_gains_per_joint(const Model& model, StrategyKind kind, const T* q_s, const T* w,
                              T z, Gains<T, MaxDof>& gains, T* M_work) {
   const int n = model.nv();
-  gains.resize(n);
-  if (kind == kOpenLoop || kind == kLocal) return;
+  // resize refuses n > MaxDof: returning then also tells the compiler the arrays suffice.
+  if (!gains.resize(n) || n > MaxDof || kind == kOpenLoop || kind == kLocal) return;
   T kp[MaxDof], kd[MaxDof], ki[MaxDof];
   for (int j = 0; j < n; ++j) acceleration_gains(kind, w[j], z, &kp[j], &kd[j], &ki[j]);
   if (kind == kComputedTorque) {
